@@ -1,0 +1,62 @@
+"""The exception hierarchy of feeder-opt.
+
+The command line catches exactly :class:`FeederError` and turns it into a
+one-line ``error: ...`` message and an exit code; the library never catches
+``Exception``.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "FeederError",
+    "InvalidPartError",
+    "ModelFormatError",
+    "NoFeederError",
+    "SearchLimitError",
+    "SolverError",
+    "VerificationError",
+]
+
+
+class FeederError(Exception):
+    """Base class of every error feeder-opt raises on purpose."""
+
+
+class InvalidPartError(FeederError, ValueError):
+    """A part is geometrically invalid (self-intersecting, zero area, ...).
+
+    The message names the file (or ``<part>`` when there is none) and the problem.
+    """
+
+
+class ModelFormatError(FeederError, ValueError):
+    """A file could not be read: not JSON, a missing key, a value of the wrong type."""
+
+
+class NoFeederError(FeederError):
+    """No feeder exists within the depth limit (the search was exhausted)."""
+
+
+class SearchLimitError(FeederError):
+    """The search stopped at its time limit before it could decide."""
+
+
+class SolverError(FeederError, RuntimeError):
+    """A convex solver did not return an optimal status.
+
+    Attributes
+    ----------
+    status : str
+        The cvxpy status string.
+    solver : str
+        The solver's name.
+    """
+
+    def __init__(self, message: str, *, status: str = "", solver: str = "") -> None:
+        super().__init__(message)
+        self.status = status
+        self.solver = solver
+
+
+class VerificationError(FeederError, AssertionError):
+    """A design failed its dense verification: this is a bug, never printed as a design."""

@@ -1,0 +1,1 @@
+"""Geometry: angles on the circle and the part polygon."""

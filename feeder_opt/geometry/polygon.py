@@ -1,0 +1,320 @@
+"""The part: a simple polygon with a centre of mass, its convex hull and symmetry.
+
+Examples
+--------
+>>> p = make_part([[0, 0], [2, 0], [2, 1], [0, 1]], name="rect")
+>>> p.com.tolist(), p.symmetry, len(p.hull)
+([1.0, 0.5], 2, 4)
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import shapely
+from shapely.geometry import LinearRing, Point, Polygon
+from shapely.validation import explain_validity
+
+from ..constants import tol
+from ..errors import InvalidPartError
+from .angles import angle_of, wrap180, wrap360
+
+__all__ = ["Part", "HullGeometry", "make_part", "hull_geometry"]
+
+
+def _readonly(a, dtype=float) -> np.ndarray:
+    a = np.array(a, dtype=dtype, copy=True)
+    a.flags.writeable = False
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class Part:
+    """A part as fences see it.
+
+    Build one with :func:`make_part` (or read one with
+    :func:`feeder_opt.io.read_part`); the constructor does not validate.
+
+    Attributes
+    ----------
+    name : str
+    vertices : ndarray, shape (n, 2)
+        The outline, counter-clockwise, duplicates dropped, in the file's frame.
+    holes : tuple of ndarray
+        Hole rings (they move the default centre of mass, never the hull).
+    com : ndarray, shape (2,)
+        Centre of mass in the file's frame.
+    hull : ndarray, shape (m, 2)
+        Convex hull, counter-clockwise, collinear points removed, file frame.
+    symmetry : int
+        Rotational symmetry order ``s`` of the hull about ``com``.
+    part_symmetry : int
+        Rotational symmetry order ``s'`` of the whole part (holes included); divides ``symmetry``.
+    units : str
+    source : str or None
+        The file it was read from.
+    com_given : bool
+        Whether ``com`` came from the file (else it is the area centroid).
+    """
+
+    name: str
+    vertices: np.ndarray
+    holes: tuple
+    com: np.ndarray
+    hull: np.ndarray
+    symmetry: int
+    part_symmetry: int
+    units: str = "mm"
+    source: str | None = None
+    com_given: bool = False
+    description: str = ""
+
+    def __eq__(self, other):
+        if not isinstance(other, Part):
+            return NotImplemented
+        return (
+            self.name == other.name
+            and np.array_equal(self.vertices, other.vertices)
+            and np.array_equal(self.com, other.com)
+            and len(self.holes) == len(other.holes)
+            and all(np.array_equal(a, b) for a, b in zip(self.holes, other.holes))
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+    @cached_property
+    def geometry(self) -> HullGeometry:
+        """The hull seen from the centre of mass (see :func:`hull_geometry`)."""
+        return hull_geometry(self)
+
+    @property
+    def label(self) -> str:
+        """What error messages call this part: its file, else its name."""
+        return self.source or self.name or "<part>"
+
+
+@dataclass(frozen=True, eq=False)
+class HullGeometry:
+    """Angles of the hull seen from the centre of mass (body frame, degrees).
+
+    Edge ``j`` runs from vertex ``j`` to ``j+1``. ``psi`` is lifted to increase,
+    ``psi[0]`` in [0, 360); ``eta[j]`` is lifted to lie within 90 degrees of
+    ``psi[j]``. With symmetry ``s`` the arrays repeat exactly every ``m/s``
+    entries with an offset of ``360/s``.
+
+    Attributes
+    ----------
+    q : ndarray (m, 2)   hull vertices relative to the centre of mass
+    rho : ndarray (m,)   their distances from the centre of mass
+    psi : ndarray (m,)   their angles
+    eta : ndarray (m,)   outward edge normals
+    ext : ndarray (m,)   exterior angle at each vertex (eta[i] - eta[i-1])
+    symmetry : int
+    """
+
+    q: np.ndarray
+    rho: np.ndarray
+    psi: np.ndarray
+    eta: np.ndarray
+    ext: np.ndarray
+    symmetry: int
+
+    @property
+    def m(self) -> int:
+        return len(self.psi)
+
+    @property
+    def period(self) -> float:
+        return 360.0 / self.symmetry
+
+    @property
+    def radius(self) -> float:
+        """Radius ``a`` of the smallest disk about the centre of mass enclosing the part."""
+        return float(self.rho.max())
+
+
+def hull_geometry(part: Part) -> HullGeometry:
+    """Compute :class:`HullGeometry` of a part, exactly symmetrised."""
+    q = np.asarray(part.hull, dtype=float) - part.com
+    m = len(q)
+    s = part.symmetry
+    k = m // s
+    psi0 = angle_of(q[:k])
+    # lift psi to increase over one period of representative vertices
+    d = np.diff(np.concatenate([psi0, [angle_of(q[k % m]) + (0 if k < m else 0)]]))
+    steps = wrap360(d) if k > 1 else np.array([])
+    psi_rep = psi0[0] + np.concatenate([[0.0], np.cumsum(steps[: k - 1])]) if k > 1 else psi0[:1]
+    nxt = q[(np.arange(k) + 1) % m] - q[:k]
+    eta_raw = angle_of(np.stack([nxt[:, 1], -nxt[:, 0]], axis=1))
+    eta_rep = psi_rep + wrap180(eta_raw - psi_rep)
+    T = 360.0 / s
+    psi = np.concatenate([psi_rep + i * T for i in range(s)])
+    eta = np.concatenate([eta_rep + i * T for i in range(s)])
+    ext = eta - np.roll(eta, 1)
+    ext[0] += 360.0
+    rho = np.hypot(q[:, 0], q[:, 1])
+    if s > 1:  # exact symmetry of the distances too
+        rho = np.tile(rho[:k], s)
+    return HullGeometry(
+        q=_readonly(q), rho=_readonly(rho), psi=_readonly(psi), eta=_readonly(eta),
+        ext=_readonly(ext), symmetry=s,
+    )
+
+
+# ----------------------------------------------------------------------------- construction
+
+
+def _fail(label: str, problem: str) -> InvalidPartError:
+    return InvalidPartError(f"{label}: {problem}")
+
+
+def _clean_ring(ring, label: str, what: str) -> np.ndarray:
+    a = np.asarray(ring, dtype=float)
+    if a.ndim != 2 or a.shape[1] != 2:
+        raise _fail(label, f"{what} must be a list of [x, y] pairs")
+    bad = ~np.isfinite(a).all(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise _fail(label, f"{what} vertex {i} has a non-finite coordinate")
+    if len(a) == 0:
+        raise _fail(label, f"{what} has 0 distinct vertices, needs at least 3")
+    size = float(np.ptp(a, axis=0).max()) or 1.0
+    eps = tol.duplicate_rel * size
+    keep = np.ones(len(a), dtype=bool)
+    step = np.hypot(*(a - np.roll(a, 1, axis=0)).T)
+    keep &= step > eps  # drops consecutive duplicates and a repeated closing vertex
+    if not keep.any():
+        keep[0] = True
+    a = a[keep]
+    if len(np.unique(a, axis=0)) < 3:
+        raise _fail(label, f"{what} has {len(np.unique(a, axis=0))} distinct vertices, needs at least 3")
+    return a
+
+
+def _validity_problem(poly: Polygon) -> str:
+    why = explain_validity(poly)
+    m = re.search(r"\[([-\d.eE+]+) ([-\d.eE+]+)\]", why)
+    where = f" near ({float(m.group(1)):.6g}, {float(m.group(2)):.6g})" if m else ""
+    if "Self-intersection" in why or "Ring Self-intersection" in why:
+        return f"outline intersects itself{where}"
+    if "Too few points" in why:
+        return "outline has too few distinct points"
+    if "Hole lies outside shell" in why:
+        return f"a hole lies outside the outline{where}"
+    if "Interior is disconnected" in why or "Nested" in why or "Self" in why:
+        return f"a hole touches or crosses the outline or another hole{where}"
+    return f"invalid outline ({why})"
+
+
+def _convex_hull(poly: Polygon) -> np.ndarray:
+    hull = poly.convex_hull
+    pts = np.asarray(hull.exterior.coords)[:-1]
+    if not LinearRing(pts).is_ccw:
+        pts = pts[::-1]
+    # drop collinear points (exterior angle below tolerance)
+    changed = True
+    while changed and len(pts) > 3:
+        e = np.roll(pts, -1, axis=0) - pts
+        ang = np.degrees(np.arctan2(e[:, 1], e[:, 0]))
+        turn = wrap360(ang - np.roll(ang, 1))  # exterior angle at each vertex
+        keep = (turn > tol.collinear_deg) & (turn < 360 - tol.collinear_deg)
+        changed = not keep.all()
+        pts = pts[keep]
+    return pts
+
+
+def _rot(q: np.ndarray, deg_: float) -> np.ndarray:
+    c, s = math.cos(math.radians(deg_)), math.sin(math.radians(deg_))
+    return q @ np.array([[c, s], [-s, c]])
+
+
+def _hull_symmetry(q: np.ndarray) -> int:
+    m = len(q)
+    scale = float(np.hypot(q[:, 0], q[:, 1]).max())
+    for s in range(m, 1, -1):
+        if m % s:
+            continue
+        k = m // s
+        if np.abs(_rot(q, 360.0 / s) - np.roll(q, -k, axis=0)).max() <= tol.symmetry_rel * scale:
+            return s
+    return 1
+
+
+def _part_symmetry(poly: Polygon, com: np.ndarray, s: int, scale: float) -> int:
+    for sp in range(s, 1, -1):
+        if s % sp:
+            continue
+        rotated = shapely.affinity.rotate(poly, 360.0 / sp, origin=tuple(com))
+        if shapely.hausdorff_distance(rotated.boundary, poly.boundary) <= 1e3 * tol.symmetry_rel * scale:
+            return sp
+    return 1
+
+
+def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = "mm",
+              source: str | None = None, description: str = "") -> Part:
+    """Validate an outline and build a :class:`Part`.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n, 2)
+        The outline, either winding, no repeated closing vertex needed.
+    com : array_like, shape (2,), optional
+        Centre of mass; default the area centroid (holes subtracted).
+    holes : sequence of array_like
+    name, units, source, description : str
+
+    Raises
+    ------
+    InvalidPartError
+        With a one-line message naming ``source`` (or the name) and the problem.
+
+    Examples
+    --------
+    >>> make_part([[0, 0], [1, 1], [1, 0], [0, 1]], source="bowtie.json")
+    Traceback (most recent call last):
+    ...
+    feeder_opt.errors.InvalidPartError: bowtie.json: outline intersects itself near (0.5, 0.5)
+    """
+    label = source or name or "<part>"
+    outline = _clean_ring(vertices, label, "outline")
+    rings = [_clean_ring(h, label, f"hole {i}") for i, h in enumerate(holes)]
+    shell = Polygon(outline)
+    if not shell.is_valid:
+        raise _fail(label, _validity_problem(shell))
+    if shell.area <= 0 or not math.isfinite(shell.area):
+        raise _fail(label, "outline has zero area")
+    if not LinearRing(outline).is_ccw:
+        outline = outline[::-1]
+    rings = [r if not LinearRing(r).is_ccw else r[::-1] for r in rings]
+    poly = Polygon(outline, rings)
+    if rings and not poly.is_valid:
+        raise _fail(label, _validity_problem(poly))
+    if poly.area <= 1e-12 * shell.area:
+        raise _fail(label, "part has zero area (its holes cover it)")
+    hull = _convex_hull(shell)
+    size = float(np.ptp(hull, axis=0).max())
+    if com is None:
+        c = poly.centroid
+        com_arr, given = np.array([c.x, c.y]), False
+    else:
+        com_arr = np.asarray(com, dtype=float)
+        if com_arr.shape != (2,):
+            raise _fail(label, "com must be a pair [x, y]")
+        if not np.isfinite(com_arr).all():
+            raise _fail(label, "com has a non-finite coordinate")
+        given = True
+    hull_poly = Polygon(hull)
+    inside = hull_poly.contains(Point(com_arr)) and hull_poly.exterior.distance(Point(com_arr)) > 1e-9 * size
+    if not inside:
+        raise _fail(label, f"centre of mass ({com_arr[0]:.6g}, {com_arr[1]:.6g}) is not strictly inside the convex hull")
+    s = _hull_symmetry(hull - com_arr)
+    sp = _part_symmetry(poly, com_arr, s, size) if s > 1 else 1
+    return Part(
+        name=name, vertices=_readonly(outline), holes=tuple(_readonly(r) for r in rings),
+        com=_readonly(com_arr), hull=_readonly(hull), symmetry=s, part_symmetry=sp,
+        units=units, source=source, com_given=given, description=description,
+    )

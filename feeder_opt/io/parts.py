@@ -1,0 +1,124 @@
+"""Part files (CONTRACTS.md "Part files"): JSON now.
+
+Examples
+--------
+>>> p = part_from_dict({"name": "sq", "vertices": [[0, 0], [1, 0], [1, 1], [0, 1]]})
+>>> p.symmetry
+4
+>>> part_from_dict({"vertices": "abc"}, source="x.json")
+Traceback (most recent call last):
+...
+feeder_opt.errors.ModelFormatError: x.json: 'vertices' must be a list of [x, y] number pairs, got str
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from numbers import Real
+
+from ..errors import ModelFormatError
+from ..geometry.polygon import Part, make_part
+
+__all__ = ["read_part", "part_from_dict", "part_to_dict", "SUPPORTED_SUFFIXES"]
+
+SUPPORTED_SUFFIXES = (".json",)
+
+
+def _type_name(x) -> str:
+    return {list: "list", dict: "object", str: "str", bool: "bool", type(None): "null"}.get(type(x), type(x).__name__)
+
+
+def _points(value, label: str, key: str) -> list:
+    bad = ModelFormatError(f"{label}: '{key}' must be a list of [x, y] number pairs, got {_type_name(value)}")
+    if not isinstance(value, list):
+        raise bad
+    for i, v in enumerate(value):
+        if not (isinstance(v, list) and len(v) == 2
+                and all(isinstance(c, Real) and not isinstance(c, bool) for c in v)):
+            raise ModelFormatError(
+                f"{label}: '{key}' item {i} must be an [x, y] pair of numbers, got {json.dumps(v)[:40]}")
+    return value
+
+
+def part_from_dict(data, *, source: str | None = None) -> Part:
+    """Build a part from the decoded JSON object of a part file."""
+    label = source or "<part>"
+    if not isinstance(data, dict):
+        raise ModelFormatError(f"{label}: a part file must hold a JSON object, got {_type_name(data)}")
+    if "vertices" not in data:
+        raise ModelFormatError(f"{label}: missing key 'vertices'")
+    known = {"name", "units", "vertices", "com", "holes", "description"}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ModelFormatError(f"{label}: unknown key '{unknown[0]}', must be one of {', '.join(sorted(known))}")
+    vertices = _points(data["vertices"], label, "vertices")
+    holes = data.get("holes", [])
+    if not isinstance(holes, list):
+        raise ModelFormatError(f"{label}: 'holes' must be a list of rings, got {_type_name(holes)}")
+    holes = [_points(h, label, f"holes[{i}]") for i, h in enumerate(holes)]
+    com = data.get("com")
+    if com is not None and not (isinstance(com, list) and len(com) == 2
+                                and all(isinstance(c, Real) and not isinstance(c, bool) for c in com)):
+        raise ModelFormatError(f"{label}: 'com' must be an [x, y] pair of numbers, got {json.dumps(com)[:40]}")
+    for key in ("name", "units", "description"):
+        if key in data and not isinstance(data[key], str):
+            raise ModelFormatError(f"{label}: '{key}' must be a string, got {_type_name(data[key])}")
+    default_name = os.path.splitext(os.path.basename(source))[0] if source else "part"
+    return make_part(
+        vertices, com=com, holes=holes, name=data.get("name", default_name),
+        units=data.get("units", "mm"), source=source, description=data.get("description", ""),
+    )
+
+
+def read_part(path) -> Part:
+    """Read a part file (format by extension).
+
+    Raises
+    ------
+    ModelFormatError
+        Unreadable, empty, not JSON, wrong keys or types.
+    InvalidPartError
+        The outline is geometrically invalid.
+    """
+    label = os.fspath(path)
+    ext = os.path.splitext(label)[1].lower()
+    if ext not in SUPPORTED_SUFFIXES:
+        raise ModelFormatError(f"{label}: unsupported part format '{ext or '(none)'}', must be one of {', '.join(SUPPORTED_SUFFIXES)}")
+    try:
+        with open(label, encoding="utf-8") as fh:
+            text = fh.read()
+    except FileNotFoundError:
+        raise ModelFormatError(f"{label}: no such file") from None
+    except IsADirectoryError:
+        raise ModelFormatError(f"{label}: is a directory, not a part file") from None
+    except UnicodeDecodeError:
+        raise ModelFormatError(f"{label}: not a UTF-8 text file") from None
+    except OSError as e:
+        raise ModelFormatError(f"{label}: cannot read ({e.strerror})") from None
+    if not text.strip():
+        raise ModelFormatError(f"{label}: empty file")
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise ModelFormatError(f"{label}: not valid JSON (line {e.lineno} column {e.colno}: {e.msg})") from None
+    except RecursionError:
+        raise ModelFormatError(f"{label}: not valid JSON (nested too deeply)") from None
+    return part_from_dict(data, source=label)
+
+
+def part_to_dict(part: Part) -> dict:
+    """The part as CONTRACTS.md's design JSON ``part`` object (without analysis fields)."""
+    return {
+        "name": part.name,
+        "source": part.source,
+        "units": part.units,
+        "n_vertices": int(len(part.vertices)),
+        "n_hull_vertices": int(len(part.hull)),
+        "com": [float(x) for x in part.com],
+        "symmetry": int(part.symmetry),
+        "part_symmetry": int(part.part_symmetry),
+    }
+
+

@@ -1,0 +1,228 @@
+"""The push function of one fence side (MODEL.md section 2), exactly.
+
+Everything is decided by the signs of two numbers per hull edge ``j``::
+
+    d_plus[j]  = eta[j] + sigma*phi - psi[j]
+    d_minus[j] = psi[j+1] - eta[j] - sigma*phi
+
+Edge ``j`` is stable iff both exceed the tolerance; vertex ``i`` carries a
+breakpoint ``psi[i] - sigma*phi`` iff ``d_minus[i-1]`` and ``d_plus[i]`` do.
+Since ``d_minus[i-1] + d_plus[i]`` is the exterior angle at vertex ``i``
+(positive), stable edges and breakpoints alternate: every basin holds exactly
+one stable edge, with the tolerance shared as MODEL.md asks.
+
+Examples
+--------
+>>> from feeder_opt.geometry.polygon import make_part
+>>> rect = make_part([[0, 0], [2, 0], [2, 1], [0, 1]])
+>>> pf = push_function(rect, +1, 0.3)
+>>> [round(b, 3) for b in pf.breakpoints_deg()]
+[9.866, 136.736, 189.866, 316.736]
+>>> pf.n_stable, pf.n_classes
+(4, 2)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..constants import tol
+from ..geometry.angles import wrap360
+from ..geometry.polygon import Part
+
+__all__ = ["PushFunction", "push_function", "friction_angle", "jams", "side_name"]
+
+
+def friction_angle(mu: float) -> float:
+    """``phi = atan(mu)`` in degrees."""
+    return math.degrees(math.atan(mu))
+
+
+def jams(gamma: float, mu: float) -> bool:
+    """Whether a fence of angle ``gamma`` jams parts (``|gamma| <= atan(mu)``)."""
+    return abs(gamma) <= friction_angle(mu)
+
+
+def side_name(sigma: int) -> str:
+    return "left" if sigma > 0 else "right"
+
+
+def _ro(a, dtype=float):
+    a = np.array(a, dtype=dtype, copy=True)
+    a.flags.writeable = False
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class PushFunction:
+    """The push function ``P_sigma`` of one fence side.
+
+    Attributes
+    ----------
+    side : int
+        +1 for left fences, -1 for right fences.
+    mu : float
+        Fence friction.
+    period : float
+        ``360/s``; the map commutes with rotation by it.
+    edges : ndarray of int, shape (K,)
+        Hull edge index of each stable edge, in basin order.
+    eta : ndarray, shape (K,)
+        Edge normals of the stable edges, ``bp[k] < eta[k] < bp[k+1]``.
+    bp : ndarray, shape (K + 1,)
+        Breakpoints, increasing, ``bp[0]`` in [0, 360), ``bp[K] = bp[0] + 360``.
+    d_plus, d_minus : ndarray, shape (m,)
+        The stability margins of every hull edge (degrees).
+    """
+
+    side: int
+    mu: float
+    period: float
+    edges: np.ndarray
+    eta: np.ndarray
+    bp: np.ndarray
+    d_plus: np.ndarray
+    d_minus: np.ndarray
+
+    def __eq__(self, other):
+        if not isinstance(other, PushFunction):
+            return NotImplemented
+        return (self.side == other.side and self.mu == other.mu
+                and np.array_equal(self.edges, other.edges) and np.array_equal(self.bp, other.bp))
+
+    __hash__ = None  # type: ignore[assignment]
+
+    @property
+    def n_stable(self) -> int:
+        """Number ``K`` of stable edges (0: the part tumbles on this side)."""
+        return len(self.edges)
+
+    @property
+    def n_classes(self) -> int:
+        """Stable edges up to symmetry, ``K/s``."""
+        return int(round(self.n_stable * self.period / 360.0))
+
+    @property
+    def tumbles(self) -> bool:
+        return self.n_stable == 0
+
+    def breakpoints_deg(self) -> list[float]:
+        """The breakpoints in [0, 360), sorted."""
+        return sorted(float(wrap360(b)) for b in self.bp[:-1])
+
+    def stable_edges_deg(self) -> list[float]:
+        """The stable edge normals in [0, 360), sorted."""
+        return sorted(float(wrap360(e)) for e in self.eta)
+
+    # lifted indices: L <-> basin L mod K, turned by (L div K) * 360
+    def eta_lifted(self, L):
+        """Edge normal of lifted stable-edge index ``L`` (array or int)."""
+        L = np.asarray(L)
+        K = self.n_stable
+        return self.eta[L % K] + 360.0 * (L // K)
+
+    def lower_lifted(self, L):
+        """Breakpoint below lifted basin ``L``."""
+        L = np.asarray(L)
+        K = self.n_stable
+        return self.bp[L % K] + 360.0 * (L // K)
+
+    def upper_lifted(self, L):
+        """Breakpoint above lifted basin ``L``."""
+        return self.lower_lifted(np.asarray(L) + 1)
+
+    def edge_of(self, L):
+        """Hull edge index of lifted stable-edge index ``L``."""
+        return self.edges[np.asarray(L) % self.n_stable]
+
+    def index(self, nu):
+        """Lifted basin indices ``(lo, hi)`` of contact normals ``nu`` (degrees, any real).
+
+        ``lo == hi`` except within the tolerance of a breakpoint, where the
+        contact may go either way and ``hi == lo + 1``.
+
+        Examples
+        --------
+        >>> from feeder_opt.geometry.polygon import make_part
+        >>> pf = push_function(make_part([[0, 0], [2, 0], [2, 1], [0, 1]]), 1, 0.0)
+        >>> lo, hi = pf.index([0.0, 26.565051177077994, 400.0])
+        >>> lo.tolist(), hi.tolist()
+        [[3, 0, 4], [3, 1, 4]]
+        """
+        if self.tumbles:
+            raise ValueError("the part tumbles on this side: no push function")
+        nu = np.asarray(nu, dtype=float)
+        K = self.n_stable
+        b0 = self.bp[0]
+        turns = np.floor((nu - b0) / 360.0)
+        x = nu - 360.0 * turns
+        j = np.searchsorted(self.bp, x, side="right") - 1
+        j = np.clip(j, 0, K - 1)
+        base = j + K * turns.astype(np.int64)
+        near_lo = (x - self.bp[j]) <= tol.angle_deg
+        near_hi = (self.bp[j + 1] - x) <= tol.angle_deg
+        return base - near_lo, base + near_hi
+
+    def __call__(self, nu):
+        """Resting edge normal(s) for contact normals ``nu``: ``(eta_lo, eta_hi)`` lifted."""
+        lo, hi = self.index(nu)
+        return self.eta_lifted(lo), self.eta_lifted(hi)
+
+
+def push_function(part: Part, side: int, mu: float) -> PushFunction:
+    """The push function of ``part`` against a fence of ``side`` (+1 left, -1 right).
+
+    Parameters
+    ----------
+    part : Part
+    side : int
+        +1 (left wall, gamma > 0) or -1 (right wall, gamma < 0).
+    mu : float
+        Fence friction, ``mu >= 0``.
+    """
+    if side not in (1, -1):
+        raise ValueError(f"side must be +1 or -1, got {side!r}")
+    if not (mu >= 0 and math.isfinite(mu)):
+        raise ValueError(f"friction must be a finite number >= 0, got {mu!r}")
+    g = part.geometry
+    m, s = g.m, g.symmetry
+    k = m // s
+    phi = side * friction_angle(mu)
+    psi_next = np.append(g.psi[1:], g.psi[0] + 360.0)
+    d_plus = g.eta + phi - g.psi
+    d_minus = psi_next - g.eta - phi
+    if s > 1:  # the margins repeat exactly with the hull's symmetry
+        d_plus, d_minus = np.tile(d_plus[:k], s), np.tile(d_minus[:k], s)
+    stable = (d_plus > tol.angle_deg) & (d_minus > tol.angle_deg)
+    has_bp = (np.roll(d_minus, 1) > tol.angle_deg) & (d_plus > tol.angle_deg)
+    T = 360.0 / s
+    rep_bp = g.psi[:k] - phi
+    bps = np.concatenate([rep_bp + i * T for i in range(s)])[has_bp]
+    edges = np.flatnonzero(stable)
+    etas = g.eta[edges]
+    if len(edges) != len(bps):  # impossible by the alternation argument above
+        raise AssertionError(f"{part.label}: {len(edges)} stable edges but {len(bps)} breakpoints")
+    if len(edges) == 0:
+        return PushFunction(side, float(mu), T, _ro([], int), _ro([]), _ro([]), _ro(d_plus), _ro(d_minus))
+    bp_w = wrap360(bps)
+    order = np.argsort(bp_w, kind="stable")
+    bp_sorted = bp_w[order]
+    eta_w = wrap360(etas)
+    basin = np.searchsorted(bp_sorted, eta_w, side="right") - 1  # -1: below bp[0], basin K-1
+    lifted_eta = np.where(basin < 0, eta_w + 360.0, eta_w)
+    basin = np.where(basin < 0, len(bp_sorted) - 1, basin)
+    if len(set(basin.tolist())) != len(basin):
+        raise AssertionError(f"{part.label}: a basin holds two stable edges")
+    eta_b = np.empty_like(lifted_eta)
+    edge_b = np.empty_like(edges)
+    eta_b[basin] = lifted_eta
+    edge_b[basin] = edges
+    bp_full = np.append(bp_sorted, bp_sorted[0] + 360.0)
+    if s > 1:  # make the lifted arrays exactly periodic
+        kk = len(edge_b) // s
+        eta_b = np.concatenate([eta_b[:kk] + i * T for i in range(s)])
+        bp_full = np.append(np.concatenate([bp_full[:kk] + i * T for i in range(s)]), bp_full[0] + 360.0)
+    return PushFunction(side, float(mu), T, _ro(edge_b, int), _ro(eta_b), _ro(bp_full), _ro(d_plus), _ro(d_minus))
