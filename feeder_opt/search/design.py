@@ -1,0 +1,200 @@
+"""The shortest feeder: the public entry points and the design they return.
+
+Examples
+--------
+>>> from feeder_opt.geometry.polygon import make_part
+>>> rect = make_part([[0, 0], [2, 0], [2, 1], [0, 1]], name="rect")
+>>> d = shortest_feeder(rect, FeederModel(friction=0.0))
+>>> d.feasible, d.n_fences
+(True, 2)
+>>> shortest_feeder(rect, FeederModel(friction=2.5)).reason
+'the part tumbles on left and right fences (no stable edge at mu=2.5)'
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..geometry.angles import wrap360
+from ..geometry.polygon import Part
+from ..mechanics.exits import exit_orientations
+from ..mechanics.push import friction_angle, side_name
+from .bfs import Search
+from .model import FeederModel
+from .tables import Transitions
+from .verify import edge_sets, verify_design
+
+__all__ = ["Fence", "FeederDesign", "shortest_feeder", "shortest_feeders", "design_from_fences"]
+
+
+@dataclass(frozen=True)
+class Fence:
+    """One fence: signed angle ``gamma`` (degrees; > 0 left wall) and its tuned margin."""
+
+    angle: float
+    margin_deg: float | None = None
+
+    @property
+    def side(self) -> str:
+        return side_name(1 if self.angle > 0 else -1)
+
+
+@dataclass(frozen=True, eq=False)
+class FeederDesign:
+    """The result of a search: a verified feeder, or the statement that none exists.
+
+    Attributes
+    ----------
+    part, model
+    feasible : bool
+    fences : tuple of Fence
+    edge_sets : tuple of tuple of int
+        ``S_1 .. S_k`` as hull edge indices of each fence's side.
+    final_edge : int or None
+        Hull edge index the part rests on at the last fence.
+    final_eta, final_orientation : float or None
+        Its normal (body frame) and the world orientation ``theta_F``, in [0, 360).
+    exit_band : tuple of float or None
+        Orientations in which it leaves the last fence under the model's exit.
+    states, expanded : int
+        Search states kept and expanded.
+    seconds : float
+    reason : str
+        Why there is no feeder (empty when feasible).
+    search : Search or None
+        The explored states, for :meth:`search_graph`.
+    """
+
+    part: Part
+    model: FeederModel
+    feasible: bool
+    fences: tuple = ()
+    edge_sets: tuple = ()
+    final_edge: int | None = None
+    final_eta: float | None = None
+    final_orientation: float | None = None
+    exit_band: tuple | None = None
+    states: int = 0
+    expanded: int = 0
+    seconds: float = 0.0
+    reason: str = ""
+    search: object = field(default=None, repr=False)
+
+    @property
+    def n_fences(self) -> int | None:
+        return len(self.fences) if self.feasible else None
+
+    @property
+    def angles(self) -> list[float]:
+        return [f.angle for f in self.fences]
+
+    def search_graph(self):
+        """The explored states as a networkx DiGraph (see :func:`feeder_opt.search.graph.search_graph`)."""
+        from .graph import search_graph
+
+        return search_graph(self)
+
+
+def _reason(T: Transitions, model: FeederModel) -> str:
+    left, right = T.sides[1], T.sides[-1]
+    mu = model.friction
+    if left.pf.tumbles and right.pf.tumbles:
+        return f"the part tumbles on left and right fences (no stable edge at mu={mu:g})"
+    if not model.magnitudes():
+        return (f"every fence angle in {model.angle_min:g}..{model.angle_max:g} jams "
+                f"(atan(mu) = {friction_angle(mu):.2f} degrees)")
+    for a, b in ((left, right), (right, left)):
+        if a.pf.tumbles:
+            return (f"the part tumbles on {side_name(a.sigma)} fences, so fences cannot alternate "
+                    f"and one {side_name(b.sigma)} fence leaves {b.K} edges")
+    if model.exit == "band" and not (left.clean.any() or right.clean.any()):
+        return f"no stable edge leaves a straight fence cleanly at |gamma| <= {model.angle_max:g}"
+    return f"no feeder with {model.max_fences} or fewer fences"
+
+
+def design_from_fences(part: Part, model: FeederModel, fences, **stats) -> FeederDesign:
+    """Verify a fence sequence densely and describe it as a :class:`FeederDesign`.
+
+    Raises
+    ------
+    VerificationError
+        If the fences do not leave one edge (this is a bug when the search found them).
+    """
+    fences = [float(g) for g in fences]
+    verify_design(part, model.friction, model.exit, fences)
+    from ..mechanics.push import push_function
+
+    sets = edge_sets(part, model.friction, model.exit, fences)
+    pfs = {s: push_function(part, s, model.friction) for s in (1, -1)}
+    hull_sets = []
+    for g, s in zip(fences, sets):
+        pf = pfs[1 if g > 0 else -1]
+        hull_sets.append(tuple(sorted(int(pf.edges[i]) for i in s)))
+    pf = pfs[1 if fences[-1] > 0 else -1]
+    last = sets[-1][0]
+    eta = float(pf.eta[last])
+    lo, hi = exit_orientations(eta, fences[-1], model.exit)
+    return FeederDesign(
+        part=part, model=model, feasible=True, fences=tuple(Fence(g) for g in fences),
+        edge_sets=tuple(hull_sets), final_edge=int(pf.edges[last]), final_eta=float(wrap360(eta)),
+        final_orientation=float(wrap360(270.0 - fences[-1] - eta)),
+        exit_band=(float(wrap360(lo)), float(wrap360(hi))), **stats,
+    )
+
+
+def _run(part: Part, model: FeederModel, collect_all: bool):
+    T = Transitions(part, model)
+    S = Search(T, collect_all=collect_all)
+    S.run()
+    return T, S
+
+
+def shortest_feeder(part: Part, model: FeederModel | None = None) -> FeederDesign:
+    """The shortest feeder for ``part`` under ``model`` (MODEL.md sections 4-5).
+
+    The returned design is verified by dense simulation; when no feeder exists
+    within ``model.max_fences``, ``feasible`` is False and ``reason`` says why.
+
+    Raises
+    ------
+    SearchLimitError
+        The time limit was reached before the search could decide.
+    """
+    model = model or FeederModel()
+    T, S = _run(part, model, collect_all=False)
+    stats = dict(states=len(S.gi), expanded=S.expanded, search=S)
+    if not S.goals:
+        return FeederDesign(part=part, model=model, feasible=False, reason=_reason(T, model),
+                            seconds=S.seconds, **stats)
+    fences = [float(T.angles[S.gi[n]]) for n in S.path(S.goals[0])]
+    d = design_from_fences(part, model, fences, **stats)
+    object.__setattr__(d, "seconds", S.seconds)
+    return d
+
+
+def shortest_feeders(part: Part, model: FeederModel | None = None, *, cap: int = 200):
+    """All shortest designs with distinct state sequences, at most ``cap``.
+
+    Returns
+    -------
+    designs : list of FeederDesign
+    capped : bool
+        Whether the cap cut the enumeration short.
+    """
+    model = model or FeederModel()
+    T, S = _run(part, model, collect_all=True)
+    if not S.goals:
+        return [FeederDesign(part=part, model=model, feasible=False, reason=_reason(T, model),
+                             states=len(S.gi), expanded=S.expanded, seconds=S.seconds, search=S)], False
+    paths, seen = [], set()
+    for g in S.goals:
+        for p in S.all_paths(g, cap + 1 - len(paths)):
+            key = tuple(float(T.angles[S.gi[n]]) for n in p)
+            if key not in seen:
+                seen.add(key)
+                paths.append(key)
+        if len(paths) > cap:
+            break
+    capped = len(paths) > cap
+    stats = dict(states=len(S.gi), expanded=S.expanded, seconds=S.seconds, search=S)
+    return [design_from_fences(part, model, p, **stats) for p in paths[:cap]], capped

@@ -1,0 +1,125 @@
+"""Transition tables: where every stable edge goes from one fence to the next.
+
+For a part leaving fence ``gamma`` (side ``sigma``) on the stable edge with
+lifted index ``L``, the next fence ``gamma'`` (side ``-sigma``) sees the closed
+arc of contact normals of :func:`~feeder_opt.mechanics.exits.next_contact_arc`;
+its image is the run of basins from ``F_lo(L)`` to ``F_hi(L)`` (lifted indices
+of the next side). Both maps are monotone of degree 1 with the hull's period:
+``F(L + K') = F(L) + K'_next``, so tables hold one period (``K'`` classes).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..geometry.polygon import Part
+from ..mechanics.exits import clean_exit, next_contact_arc
+from ..mechanics.push import PushFunction, push_function
+from .model import FeederModel
+
+__all__ = ["Side", "Transitions"]
+
+
+@dataclass
+class Side:
+    """One fence side: its push function and its candidate angles (steepest first)."""
+
+    sigma: int
+    pf: PushFunction
+    angles: np.ndarray  # signed, steepest first
+    clean: np.ndarray  # (n_angles, K') bool: exit of class k clean at that angle
+
+    @property
+    def K(self) -> int:
+        return self.pf.n_classes
+
+    @property
+    def usable(self) -> bool:
+        return self.K > 0 and len(self.angles) > 0
+
+
+class Transitions:
+    """Lazily built transition tables of one part under one model.
+
+    Angles are numbered globally: ``gi`` runs over the left side's angles
+    (steepest first) and then the right side's.
+    """
+
+    def __init__(self, part: Part, model: FeederModel):
+        self.part, self.model = part, model
+        mags = np.array(sorted(model.magnitudes(), reverse=True), dtype=float)
+        self.sides = {}
+        for sigma in (1, -1):
+            pf = push_function(part, sigma, model.friction)
+            ang = sigma * mags if pf.n_stable else np.array([], dtype=float)
+            K = pf.n_classes
+            if K and model.exit == "band":
+                clean = np.array([clean_exit(part, pf, g)[:K] for g in ang]).reshape(len(ang), K)
+            else:
+                clean = np.ones((len(ang), K), dtype=bool)
+            self.sides[sigma] = Side(sigma, pf, ang, clean)
+        left, right = self.sides[1], self.sides[-1]
+        self.angles = np.concatenate([left.angles, right.angles])
+        self.sigma = np.concatenate([np.ones(len(left.angles), int), -np.ones(len(right.angles), int)])
+        self.offset = {1: 0, -1: len(left.angles)}
+        self._tables: dict = {}
+        self._masks: dict = {}
+
+    def side_of(self, gi: int) -> Side:
+        return self.sides[int(self.sigma[gi])]
+
+    def local(self, gi: int) -> int:
+        """Position of angle ``gi`` within its side."""
+        return gi - self.offset[int(self.sigma[gi])]
+
+    def clean(self, gi: int) -> np.ndarray:
+        """Clean-exit flags of the classes of angle ``gi``'s side at that angle."""
+        return self.side_of(gi).clean[self.local(gi)]
+
+    @property
+    def any_unclean(self) -> bool:
+        return any((~s.clean).any() for s in self.sides.values())
+
+    def table(self, gi: int):
+        """``(F_lo, F_hi)``, int arrays of shape ``(n_next_angles, K')``: lifted next-side indices."""
+        key = "belt" + str(self.sigma[gi]) if self.model.exit == "belt" else gi
+        t = self._tables.get(key)
+        if t is None:
+            t = self._tables[key] = self._build(gi)
+        return t
+
+    def _build(self, gi: int):
+        here = self.side_of(gi)
+        there = self.sides[-here.sigma]
+        L = np.arange(here.K)
+        eta = here.pf.eta_lifted(L)[None, :]
+        g_next = there.angles[:, None]
+        lo, hi = next_contact_arc(eta, float(self.angles[gi]), g_next, self.model.exit)
+        lo = np.broadcast_to(lo, (len(there.angles), here.K))
+        hi = np.broadcast_to(hi, (len(there.angles), here.K))
+        f_lo = there.pf.index(lo)[0] if there.K else np.zeros_like(lo, dtype=np.int64)
+        f_hi = there.pf.index(hi)[1] if there.K else np.zeros_like(hi, dtype=np.int64)
+        # With symmetry s, edge k + K' is edge k turned by one period, so a lifted
+        # edge index is also a lifted class index (K' per period).
+        return np.asarray(f_lo, dtype=np.int64), np.asarray(f_hi, dtype=np.int64)
+
+    def masks(self, gi: int):
+        """Image bitmasks (object array ``(n_next, K')`` of int) over next-side classes."""
+        m = self._masks.get(gi)
+        if m is None:
+            f_lo, f_hi = self.table(gi)
+            Kn = self.sides[-int(self.sigma[gi])].K
+            full = (1 << Kn) - 1
+            out = np.empty(f_lo.shape, dtype=object)
+            for idx in np.ndindex(f_lo.shape):
+                w = int(f_hi[idx] - f_lo[idx])
+                if w >= Kn - 1:
+                    out[idx] = full
+                else:
+                    r = int(f_lo[idx]) % Kn
+                    run = (1 << (w + 1)) - 1
+                    out[idx] = ((run << r) | (run >> (Kn - r))) & full
+            m = self._masks[gi] = out
+        return m

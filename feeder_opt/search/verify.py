@@ -1,0 +1,120 @@
+"""Independent checks of a fence sequence: exact edge sets and dense simulation.
+
+:func:`edge_sets` follows MODEL.md section 4 literally (explicit sets of
+stable edges, no arcs, no symmetry classes); :func:`verify_design` pushes a
+dense set of orientations through the fences, sampling every exit band, and
+is what every printed design must pass.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import VerificationError
+from ..geometry.polygon import Part
+from ..mechanics.exits import clean_exit, next_contact_arc
+from ..mechanics.push import push_function
+
+__all__ = ["edge_sets", "verify_design", "classes_of"]
+
+
+def _pfs(part: Part, mu: float):
+    return {s: push_function(part, s, mu) for s in (1, -1)}
+
+
+def classes_of(pf, edges) -> set[int]:
+    """Symmetry classes (``index mod K'``) of basin indices."""
+    return {int(e) % pf.n_classes for e in edges}
+
+
+def _check_sequence(fences, mu: float) -> None:
+    from ..mechanics.push import jams
+
+    for a, b in zip(fences, fences[1:]):
+        if (a > 0) == (b > 0):
+            raise ValueError(f"fence sides must alternate, got {a:g} then {b:g}")
+    for g in fences:
+        if not 0 < abs(g) < 90 or jams(g, mu):
+            raise ValueError(f"fence angle {g:g} is not usable (0 < |gamma| < 90, no jam at mu={mu:g})")
+
+
+def edge_sets(part: Part, mu: float, exit: str, fences) -> list[list[int]]:
+    """``S_1 .. S_k`` as sorted basin indices of each fence's side.
+
+    An unclean ``band`` exit (MODEL.md section 3) sends the part anywhere:
+    the next set is every stable edge of the next side.
+    """
+    fences = [float(g) for g in fences]
+    _check_sequence(fences, mu)
+    pfs = _pfs(part, mu)
+    pf = pfs[1 if fences[0] > 0 else -1]
+    current = list(range(pf.n_stable))
+    out = [current]
+    for g, g_next in zip(fences, fences[1:]):
+        pf_next = pfs[1 if g_next > 0 else -1]
+        if not current or pf_next.tumbles:
+            current = []
+        elif exit == "band" and not clean_exit(part, pf, g)[current].all():
+            current = list(range(pf_next.n_stable))
+        else:
+            eta = pf.eta_lifted(np.array(current))
+            lo, hi = next_contact_arc(eta, g, g_next, exit)
+            a, b = pf_next.index(lo)[0], pf_next.index(hi)[1]
+            K = pf_next.n_stable
+            current = sorted({int(x) % K for s, e in zip(a, b) for x in range(int(s), int(e) + 1)})
+        out.append(current)
+        pf = pf_next
+    return out
+
+
+def _sample_arc(pf_next, lo: float, hi: float, n: int) -> np.ndarray:
+    """Dense samples of the closed arc [lo, hi], with both sides of every breakpoint in it."""
+    pts = [np.linspace(lo, hi, n)]
+    if hi > lo:
+        base = pf_next.bp[0]
+        turns = np.arange(np.floor((lo - base) / 360.0) - 1, np.floor((hi - base) / 360.0) + 2)
+        bps = (pf_next.bp[:-1][None, :] + 360.0 * turns[:, None]).ravel()
+        bps = bps[(bps >= lo) & (bps <= hi)]
+        pts.append(np.concatenate([bps, bps - 1e-7, bps + 1e-7]).clip(lo, hi))
+    return np.concatenate(pts)
+
+
+def verify_design(part: Part, mu: float, exit: str, fences, *, n_samples: int = 7200,
+                  band_samples: int = 64) -> set[int]:
+    """Push a dense set of orientations through ``fences``; return the final classes.
+
+    Raises
+    ------
+    VerificationError
+        If the final set holds more than one edge up to symmetry.
+    """
+    fences = [float(g) for g in fences]
+    _check_sequence(fences, mu)
+    pfs = _pfs(part, mu)
+    pf = pfs[1 if fences[0] > 0 else -1]
+    if pf.tumbles:
+        raise VerificationError(f"{part.label}: the part tumbles on the first fence's side")
+    # every initial orientation: a dense grid plus both sides of every breakpoint
+    nu = _sample_arc(pf, pf.bp[0], pf.bp[0] + 360.0, n_samples)
+    lo, hi = pf.index(nu)
+    current = {int(x) % pf.n_stable for x in np.concatenate([lo, hi])}
+    for g, g_next in zip(fences, fences[1:]):
+        pf_next = pfs[1 if g_next > 0 else -1]
+        if pf_next.tumbles:
+            raise VerificationError(f"{part.label}: the part tumbles on fence {g_next:g}")
+        clean = clean_exit(part, pf, g)
+        samples = []
+        for e in sorted(current):
+            if exit == "band" and not clean[e]:
+                samples.append(_sample_arc(pf_next, pf_next.bp[0], pf_next.bp[0] + 360.0, n_samples))
+                continue
+            a, b = next_contact_arc(pf.eta_lifted(e), g, g_next, exit)
+            samples.append(_sample_arc(pf_next, float(a), float(b), band_samples))
+        lo, hi = pf_next.index(np.concatenate(samples))
+        current = {int(x) % pf_next.n_stable for x in np.concatenate([lo, hi])}
+        pf = pf_next
+    classes = classes_of(pf, current)
+    if len(classes) != 1:
+        raise VerificationError(
+            f"{part.label}: design {fences} leaves {len(classes)} possible edges up to symmetry, not one")
+    return classes
