@@ -13,8 +13,8 @@ representations, both exact (MODEL.md section 5):
 Pruning (Peshkin's rules): (1) among outgoing fences with equal child states,
 keep the steepest (``band`` and ``belt`` only); (2) drop a state whose arc
 (set) contains the arc (set) of a state already reached after the same fence
-angle at no greater depth. A child covering every class is dominated by the
-depth-1 state of its own angle and dropped.
+angle at no greater depth. A child covering every class is dominated by a
+depth-1 state (the full set after a fence at least as steep) and dropped.
 """
 
 from __future__ import annotations
@@ -169,6 +169,8 @@ class Search:
         for gi in range(len(T.angles)):
             side = T.side_of(gi)
             K = side.K
+            if self.rule1 and T.local(gi) > 0:
+                continue  # rule 1 at the root: every first fence holds the full set; the steepest dominates
             if self.explicit:
                 self._add(gi, 0, 0, (1 << K) - 1, 1, None)
             else:

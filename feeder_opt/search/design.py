@@ -173,7 +173,7 @@ def shortest_feeder(part: Part, model: FeederModel | None = None) -> FeederDesig
 
 
 def shortest_feeders(part: Part, model: FeederModel | None = None, *, cap: int = 200):
-    """All shortest designs with distinct state sequences, at most ``cap``.
+    """All shortest designs with distinct class sequences (edge sets per fence), at most ``cap``.
 
     Returns
     -------
@@ -186,15 +186,16 @@ def shortest_feeders(part: Part, model: FeederModel | None = None, *, cap: int =
     if not S.goals:
         return [FeederDesign(part=part, model=model, feasible=False, reason=_reason(T, model),
                              states=len(S.gi), expanded=S.expanded, seconds=S.seconds, search=S)], False
-    paths, seen = [], set()
-    for g in S.goals:
-        for p in S.all_paths(g, cap + 1 - len(paths)):
-            key = tuple(float(T.angles[S.gi[n]]) for n in p)
-            if key not in seen:
-                seen.add(key)
-                paths.append(key)
-        if len(paths) > cap:
-            break
-    capped = len(paths) > cap
+    designs, seen = [], set()
     stats = dict(states=len(S.gi), expanded=S.expanded, seconds=S.seconds, search=S)
-    return [design_from_fences(part, model, p, **stats) for p in paths[:cap]], capped
+    for g in S.goals:
+        for p in S.all_paths(g, 4 * cap):
+            d = design_from_fences(part, model, [float(T.angles[S.gi[n]]) for n in p], **stats)
+            key = (d.fences[0].side, d.edge_sets)  # the class sequence
+            if key in seen:
+                continue
+            if len(designs) == cap:
+                return designs, True
+            seen.add(key)
+            designs.append(d)
+    return designs, False
