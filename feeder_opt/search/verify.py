@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import VerificationError
+from ..geometry.angles import wrap180
 from ..geometry.polygon import Part
 from ..mechanics.exits import clean_exit, next_contact_arc
 from ..mechanics.push import push_function
@@ -80,8 +81,12 @@ def _sample_arc(pf_next, lo: float, hi: float, n: int) -> np.ndarray:
 
 
 def verify_design(part: Part, mu: float, exit: str, fences, *, n_samples: int = 7200,
-                  band_samples: int = 64) -> set[int]:
+                  band_samples: int = 64, period: float | None = None) -> set[int]:
     """Push a dense set of orientations through ``fences``; return the final classes.
+
+    ``period`` compares final edges by their normals modulo that angle instead
+    of the part's own symmetry (a part whose centre of mass was perturbed off
+    its symmetric hull's centre).
 
     Raises
     ------
@@ -114,6 +119,10 @@ def verify_design(part: Part, mu: float, exit: str, fences, *, n_samples: int = 
         current = {int(x) % pf_next.n_stable for x in np.concatenate([lo, hi])}
         pf = pf_next
     classes = classes_of(pf, current)
+    if period is not None:
+        normals = np.mod(pf.eta[sorted(current)], period)
+        spread = np.abs(wrap180((normals - normals[0]) * (360.0 / period))) * (period / 360.0)
+        classes = {0} if spread.max() < 1e-6 else set(range(len(current)))
     if len(classes) != 1:
         raise VerificationError(
             f"{part.label}: design {fences} leaves {len(classes)} possible edges up to symmetry, not one")

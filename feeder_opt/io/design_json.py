@@ -1,0 +1,71 @@
+"""The design JSON of CONTRACTS.md (``"schema": "feeder-opt.design/1"``).
+
+Fields are only ever added, never renamed. Beyond the contract a design also
+carries ``reason`` (why there is no feeder), per-fence ``edges`` (the hull
+edges still possible after that fence) and ``poses`` (how many poses a robot
+can tell apart when the part is less symmetric than its hull).
+"""
+
+from __future__ import annotations
+
+from ..geometry.angles import wrap360
+from ..mechanics.push import push_function
+
+__all__ = ["DESIGN_SCHEMA", "design_to_json", "round_angle"]
+
+DESIGN_SCHEMA = "feeder-opt.design/1"
+
+
+def round_angle(a: float) -> float:
+    """An angle in [0, 360), rounded to 9 decimals (-0.0 and 360.0 avoided)."""
+    r = round(float(wrap360(a)), 9)
+    return 0.0 if r in (360.0, -0.0) else r
+
+
+def _fence_json(i: int, fence, edges, part, mu: float) -> dict:
+    pf = push_function(part, 1 if fence.angle > 0 else -1, mu)
+    normals = dict(zip(pf.edges.tolist(), pf.eta.tolist()))
+    return {
+        "index": i,
+        "angle_deg": float(fence.angle),
+        "side": fence.side,
+        "margin_deg": None if fence.margin_deg is None else round(float(fence.margin_deg), 9),
+        "edges": [{"hull_edge": int(e), "normal_deg": round_angle(normals[e])} for e in edges],
+    }
+
+
+def design_to_json(design, *, robust=None) -> dict:
+    """The design as CONTRACTS.md's design JSON (a plain dict).
+
+    ``robust`` is an optional :class:`~feeder_opt.robust.RobustResult` whose
+    summary is added under ``"robust"``.
+    """
+    from .jsonout import part_json
+
+    part, model = design.part, design.model
+    out = {
+        "schema": DESIGN_SCHEMA,
+        "part": part_json(part, model.friction),
+        "model": model.to_json(),
+        "feasible": bool(design.feasible),
+        "n_fences": design.n_fences,
+        "fences": [],
+        "final": None,
+        "stats": {"states": int(design.states), "expanded": int(design.expanded),
+                  "seconds": round(float(design.seconds), 6)},
+        "poses": part.symmetry // part.part_symmetry,
+    }
+    if design.feasible:
+        out["fences"] = [_fence_json(i + 1, f, e, part, model.friction)
+                         for i, (f, e) in enumerate(zip(design.fences, design.edge_sets))]
+        out["final"] = {
+            "edge_normal_deg": round_angle(design.final_eta),
+            "orientation_deg": round_angle(design.final_orientation),
+            "exit_band_deg": [round_angle(design.exit_band[0]), round_angle(design.exit_band[1])],
+            "hull_edge": int(design.final_edge),
+        }
+    else:
+        out["reason"] = design.reason
+    if robust is not None:
+        out["robust"] = robust.to_json()
+    return out

@@ -1,0 +1,409 @@
+"""Robust fence angles: certified margins inside a design's equivalence class.
+
+The equivalence class of a design is the set of magnitude vectors
+``x = (|gamma_1|, ..., |gamma_k|)`` (sides fixed) that give the same edge sets
+at every fence. It is a polytope ``A x <= b``: for every edge ``e`` in ``S_i``,
+each end of the contact-normal arc it reaches at fence ``i+1``
+
+* ``band``:  ``nu_F = eta_e + sigma_i (x_i + x_{i+1})`` and ``nu_B = eta_e + sigma_i (90 + x_{i+1})``,
+* ``belt``:  ``nu_B`` only, ``fence``: ``nu_F`` only,
+
+stays strictly inside the basin it lies in (so the image of ``e`` is
+unchanged); under ``band`` every edge of ``S_i`` (``i < k``) keeps a clean exit,
+``x_i >= 90 - ext``; and ``gamma_min <= x_i <= gamma_max``, ``x_i > atan(mu)``.
+
+The margin ``t`` is the largest error every fence may have at once: each row
+becomes ``a.x + ||a||_1 t <= b``, an LP (HiGHS, else Clarabel). Uncertain
+friction ``[mu_lo, mu_hi]`` and centre of mass (disk of radius ``r``) move the
+breakpoints ``b_v = psi_v - sigma*phi``: each basin end is replaced by its
+exact interval over the uncertainty (``psi_v`` within ``asin(r/rho_v)``, ``phi``
+within ``[atan mu_lo, atan mu_hi]``), taken independently per breakpoint, which
+is **conservative** (the true breakpoints move together). If a stability margin
+(``d_plus``/``d_minus`` of :mod:`feeder_opt.mechanics.push`) can change sign,
+the set of stable edges changes inside the uncertainty: the design is
+reported ``not_robust``. cvxpy is imported lazily.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import SolverError, VerificationError
+from .geometry.angles import wrap180
+from .geometry.polygon import make_part
+from .mechanics.exits import trailing_exterior
+from .mechanics.push import friction_angle, push_function
+from .search.design import FeederDesign, Fence, design_from_fences, shortest_feeders
+from .search.verify import edge_sets, verify_design
+
+__all__ = ["Uncertainty", "RobustResult", "class_polytope", "tune_robustness", "most_robust_feeder"]
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """What may be off besides the fence angles.
+
+    Attributes
+    ----------
+    friction_range : (float, float) or None
+        ``[mu_lo, mu_hi]``; None means the model's friction exactly.
+    com_radius : float
+        Radius of the disk (part units) the centre of mass may lie in.
+    preference : str
+        ``"margin"`` (LP), ``"near"`` (QP: stay near ``target``) or ``"steep"``
+        (QP: prefer steeper fences).
+    weight : float
+        Weight of the QP preference per squared degree.
+    target : tuple of float or None
+        Preferred magnitudes for ``"near"`` (default: the design's own angles).
+    """
+
+    friction_range: tuple | None = None
+    com_radius: float = 0.0
+    preference: str = "margin"
+    weight: float = 0.01
+    target: tuple | None = None
+
+    def __post_init__(self):
+        if self.friction_range is not None:
+            lo, hi = self.friction_range
+            if not (0 <= lo <= hi and math.isfinite(hi)):
+                raise ValueError(f"friction range must satisfy 0 <= lo <= hi, got {lo}:{hi}")
+        if not (self.com_radius >= 0 and math.isfinite(self.com_radius)):
+            raise ValueError(f"com radius must be >= 0, got {self.com_radius!r}")
+        if self.preference not in ("margin", "near", "steep"):
+            raise ValueError(f"'{self.preference}' is not a valid preference, must be one of margin, near, steep")
+
+
+@dataclass(frozen=True, eq=False)
+class ClassPolytope:
+    """``A x <= b`` in fence magnitudes; ``names`` says what each row keeps."""
+
+    A: np.ndarray
+    b: np.ndarray
+    names: tuple
+    sides: tuple
+    robust: np.ndarray  # rows that must hold for every angle error (range rows hold for the nominal only)
+    not_robust: str = ""
+
+    @property
+    def l1(self) -> np.ndarray:
+        """Per row, how much an error of 1 degree on every fence may move it."""
+        return np.where(self.robust, np.abs(self.A).sum(axis=1), 0.0)
+
+
+@dataclass(frozen=True, eq=False)
+class RobustResult:
+    """A tuned design and its certificate.
+
+    Attributes
+    ----------
+    status : str
+        ``optimal``, ``not_robust`` (stable edges change inside the
+        uncertainty) or ``infeasible`` (no angles keep the class under it).
+    design : FeederDesign
+        The tuned design (fence ``margin_deg`` filled) or the input design.
+    margin_deg : float or None
+        Every fence may be off by this much at once.
+    grid_margin_deg : float or None
+        The same for the untuned angles (negative: fails under the uncertainty).
+    tolerances_deg : tuple of float
+        Per fence, its own largest error with the others exact.
+    message : str
+    solver : str
+    solver_stats : dict
+    """
+
+    status: str
+    design: FeederDesign
+    margin_deg: float | None
+    grid_margin_deg: float | None
+    tolerances_deg: tuple = ()
+    message: str = ""
+    solver: str = ""
+    solver_stats: dict = field(default_factory=dict)
+    uncertainty: Uncertainty = field(default_factory=Uncertainty)
+
+    def to_json(self) -> dict:
+        u = self.uncertainty
+        return {
+            "status": self.status, "margin_deg": self.margin_deg, "grid_margin_deg": self.grid_margin_deg,
+            "tolerances_deg": list(self.tolerances_deg), "message": self.message, "solver": self.solver,
+            "solver_stats": self.solver_stats, "friction_range": list(u.friction_range) if u.friction_range else None,
+            "com_radius": u.com_radius, "preference": u.preference,
+        }
+
+
+# ----------------------------------------------------------------------------- the class polytope
+
+
+def _spreads(part, side: int, mu: float, unc: Uncertainty):
+    """Per hull vertex, how far ``psi_v`` may move, and how far ``sigma*phi`` may move down/up."""
+    g = part.geometry
+    r = unc.com_radius
+    a = np.where(g.rho > r, np.degrees(np.arcsin(np.minimum(r / g.rho, 1.0))), 180.0)
+    lo, hi = unc.friction_range or (mu, mu)
+    phi0, phi_lo, phi_hi = friction_angle(mu), friction_angle(lo), friction_angle(hi)
+    sphi = sorted((side * (phi_lo - phi0), side * (phi_hi - phi0)))
+    return a, -sphi[0], sphi[1]  # sigma*phi in [s0 - down, s0 + up]
+
+
+def _stability_flip(part, side: int, mu: float, unc: Uncertainty) -> str:
+    pf = push_function(part, side, mu)
+    a, down, up = _spreads(part, side, mu, unc)
+    spread = np.maximum(down, up)
+    # d_plus[j] involves psi_j, d_minus[j] involves psi_{j+1}
+    for name, d, av in (("d_plus", pf.d_plus, a), ("d_minus", pf.d_minus, np.roll(a, -1))):
+        bad = np.flatnonzero(np.abs(d) <= av + spread + 1e-9)
+        if len(bad):
+            j = int(bad[0])
+            return (f"hull edge {j} of {'left' if side > 0 else 'right'} fences changes stability "
+                    f"inside the uncertainty ({name} = {d[j]:.4g} deg, may move {av[j] + spread:.4g})")
+    return ""
+
+
+def _bp_vertex(part, pf) -> np.ndarray:
+    """Hull vertex of each breakpoint ``pf.bp[k]``."""
+    psi = part.geometry.psi
+    phi = pf.side * friction_angle(pf.mu)
+    diff = np.abs(wrap180((psi[None, :] - phi) - pf.bp[:-1, None]))
+    return diff.argmin(axis=1)
+
+
+def _basin_bounds(part, pf, L: int, unc: Uncertainty):
+    """Innermost bounds of lifted basin ``L`` over the uncertainty: (lower_max, upper_min)."""
+    a, down, up = _spreads(part, pf.side, pf.mu, unc)
+    verts = _bp_vertex(part, pf)
+    K = pf.n_stable
+    v_lo, v_hi = verts[L % K], verts[(L + 1) % K]
+    # b = psi - sigma*phi: moves up by a + down, down by a + up
+    return pf.lower_lifted(L) + a[v_lo] + down, pf.upper_lifted(L) - a[v_hi] - up
+
+
+def class_polytope(design: FeederDesign, unc: Uncertainty | None = None) -> ClassPolytope:
+    """The design's equivalence class as ``A x <= b`` (see the module docstring)."""
+    unc = unc or Uncertainty()
+    part, model = design.part, design.model
+    mu = model.friction
+    fences = design.angles
+    k = len(fences)
+    sig = [1 if g > 0 else -1 for g in fences]
+    flips = [_stability_flip(part, s, mu, unc) for s in (1, -1)]
+    rows, rhs, names, robust = [], [], [], []
+
+    def add(coef: dict, bound: float, name: str, err: bool = True):
+        r = np.zeros(k)
+        for j, c in coef.items():
+            r[j] += c
+        rows.append(r)
+        rhs.append(bound)
+        names.append(name)
+        robust.append(err)
+
+    phi_max = friction_angle(max(unc.friction_range or (mu, mu)))
+    for i in range(k):  # the allowed range binds the installed angle; physics binds every error
+        add({i: -1.0}, -model.angle_min, f"fence {i + 1} >= {model.angle_min:g}", err=False)
+        add({i: 1.0}, model.angle_max, f"fence {i + 1} <= {model.angle_max:g}", err=False)
+        add({i: -1.0}, -(phi_max + 1e-6), f"fence {i + 1} does not jam")
+        add({i: 1.0}, 90.0 - 1e-6, f"fence {i + 1} below 90 degrees")
+    sets = edge_sets(part, mu, model.exit, fences)
+    pfs = {s: push_function(part, s, mu) for s in (1, -1)}
+    for i in range(k - 1):
+        pf, pf_next, s = pfs[sig[i]], pfs[sig[i + 1]], sig[i]
+        ext = trailing_exterior(part, s)
+        for e in sets[i]:
+            eta = float(pf.eta[e])
+            if model.exit == "band":
+                add({i: -1.0}, -(90.0 - float(ext[pf.edges[e]])), f"fence {i + 1}: edge {pf.edges[e]} exits cleanly")
+            ends = []
+            if model.exit in ("band", "fence"):  # nu_F = eta + s (x_i + x_{i+1})
+                ends.append(({i: s, i + 1: s}, eta, "F"))
+            if model.exit in ("band", "belt"):  # nu_B = eta + s (90 + x_{i+1})
+                ends.append(({i + 1: s}, eta + s * 90.0, "B"))
+            for coef, const, tag in ends:
+                nu = const + sum(c * fences[j] * sig[j] for j, c in coef.items())
+                lo_idx, hi_idx = pf_next.index(nu)
+                L = int(lo_idx) if (tag == "F") == (s > 0) else int(hi_idx)  # lower end keeps its lowest basin
+                lower, upper = _basin_bounds(part, pf_next, L, unc)
+                tag_name = f"fence {i + 1}->{i + 2}: edge {pf.edges[e]} end {tag} in basin of edge {pf_next.edges[L % pf_next.n_stable]}"
+                add({j: c for j, c in coef.items()}, upper - const, tag_name + " (upper)")
+                add({j: -c for j, c in coef.items()}, const - lower, tag_name + " (lower)")
+    return ClassPolytope(A=np.array(rows), b=np.array(rhs), names=tuple(names), sides=tuple(sig),
+                         robust=np.array(robust), not_robust="; ".join(f for f in flips if f))
+
+
+def _margins(P: ClassPolytope, x: np.ndarray):
+    """Margin of all fences at once, and of each fence alone, at magnitudes ``x``.
+
+    Negative when ``x`` itself breaks a row (outside the class or the range).
+    """
+    slack = P.b - P.A @ x
+    if (slack[~P.robust] < -1e-9).any():
+        return float(slack[~P.robust].min()), [float(slack[~P.robust].min())] * len(x)
+    l1 = P.l1
+    t_all = float((slack[P.robust] / l1[P.robust]).min())
+    per = []
+    for j in range(len(x)):
+        col = np.abs(P.A[:, j])
+        nz = (col > 0) & P.robust
+        per.append(float((slack[nz] / col[nz]).min()))
+    return t_all, per
+
+
+# ----------------------------------------------------------------------------- solving
+
+
+@contextlib.contextmanager
+def _quiet_stdout():
+    """Silence file descriptor 1 (HiGHS prints a banner from C++), so ``--json -`` stays clean."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
+
+
+def _solve(P: ClassPolytope, x0: np.ndarray, unc: Uncertainty, model):
+    import cvxpy as cp
+
+    k = len(x0)
+    x, t = cp.Variable(k), cp.Variable()
+    cons = [P.A @ x + P.l1 * t <= P.b, t >= 0]
+    if unc.preference == "margin":
+        prob = cp.Problem(cp.Maximize(t), cons)
+        order = ["HIGHS", "CLARABEL"]
+    else:
+        target = np.array(unc.target, dtype=float) if unc.target is not None else x0
+        if unc.preference == "steep":
+            target = np.full(k, model.angle_max)
+        prob = cp.Problem(cp.Minimize(-t + unc.weight / 2 * cp.sum_squares(x - target)), cons)
+        order = ["OSQP", "CLARABEL"]
+    installed = set(cp.installed_solvers())
+    last = ""
+    for name in order:
+        if name not in installed:
+            continue
+        kw = {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iter": 200000} if name == "OSQP" else {}
+        if name == "HIGHS":
+            kw = {"output_flag": False}
+        try:
+            with _quiet_stdout():
+                prob.solve(solver=name, **kw)
+        except cp.error.SolverError as e:
+            last = f"{name}: {e}"
+            continue
+        if prob.status in ("optimal", "infeasible"):
+            stats = prob.solver_stats
+            info = {"status": prob.status, "solve_time": getattr(stats, "solve_time", None),
+                    "iterations": getattr(stats, "num_iters", None)}
+            return prob.status, (None if x.value is None else np.asarray(x.value)), name, info
+        last = f"{name}: status {prob.status}"
+    raise SolverError(f"no solver returned an optimal status ({last})", status=last, solver=order[0])
+
+
+def _verify_robust(design: FeederDesign, margin: float, unc: Uncertainty, rng) -> None:
+    part, model = design.part, design.model
+    period = 360.0 / part.symmetry
+    lo, hi = unc.friction_range or (model.friction, model.friction)
+    mus = sorted({lo, hi, 0.5 * (lo + hi)})
+    x = np.array(design.angles)
+    shifts = [np.zeros(len(x))]
+    if margin > 0:
+        inner = margin * (1 - 1e-7)
+        shifts += [rng.uniform(-inner, inner, len(x)) for _ in range(24)]
+        shifts += [inner * rng.choice([-1.0, 1.0], len(x)) for _ in range(8)]
+    coms = [part.com]
+    if unc.com_radius > 0:
+        for a in np.linspace(0, 2 * np.pi, 8, endpoint=False):
+            coms.append(part.com + unc.com_radius * np.array([np.cos(a), np.sin(a)]))
+    for c in coms:
+        p = part if c is part.com else make_part(part.vertices, com=c, holes=part.holes, name=part.name,
+                                                 source=part.source)
+        for mu in mus:
+            for d in shifts:
+                fences = [float(g + s) for g, s in zip(x, d)]
+                try:
+                    verify_design(p, mu, model.exit, fences, period=period)
+                except VerificationError as e:
+                    raise VerificationError(
+                        f"{part.label}: tuned design fails at angles {np.round(fences, 6).tolist()}, "
+                        f"mu={mu:g}, com={np.round(c, 6).tolist()}: {e}") from None
+
+
+def tune_robustness(design: FeederDesign, uncertainty: Uncertainty | None = None, *, rng=None) -> RobustResult:
+    """Maximise the angle margin of ``design`` inside its equivalence class.
+
+    Every tuned design is re-checked by :func:`~feeder_opt.search.verify_design`
+    at random perturbations of all angles within the margin, at frictions across
+    the interval and at centres of mass on the disk; a failure raises
+    :class:`~feeder_opt.errors.VerificationError`.
+
+    Raises
+    ------
+    SolverError
+        If no solver returns an optimal (or infeasible) status.
+    """
+    unc = uncertainty or Uncertainty()
+    rng = rng if rng is not None else np.random.default_rng(0)
+    if not design.feasible:
+        return RobustResult("infeasible", design, None, None, message="no feeder to tune", uncertainty=unc)
+    P = class_polytope(design, unc)
+    mags = np.abs(np.array(design.angles))
+    grid_t, _ = _margins(P, mags)
+    if P.not_robust:
+        return RobustResult("not_robust", design, None, grid_t, message=P.not_robust, uncertainty=unc)
+    t0 = time.perf_counter()
+    status, xv, solver, info = _solve(P, mags, unc, design.model)
+    if status == "infeasible" or xv is None:
+        return RobustResult("infeasible", design, None, grid_t, solver=solver, solver_stats=info,
+                            message="no fence angles keep this design's classes under the uncertainty",
+                            uncertainty=unc)
+    xv = np.clip(xv, design.model.angle_min, design.model.angle_max)
+    t, per = _margins(P, xv)
+    if t < grid_t:  # a solver tolerance can only lose a hair; never return worse than the grid
+        xv, (t, per) = mags, _margins(P, mags)
+    t = max(t, 0.0)
+    signed = [float(s * v) for s, v in zip(P.sides, xv)]
+    tuned = design_from_fences(design.part, design.model, signed, states=design.states,
+                               expanded=design.expanded, seconds=design.seconds, search=design.search)
+    tuned = _with_margins(tuned, t)
+    _verify_robust(tuned, t, unc, rng)
+    info["wall_time"] = time.perf_counter() - t0
+    return RobustResult("optimal", tuned, t, grid_t, tuple(per), solver=solver, solver_stats=info,
+                        uncertainty=unc, message=f"every fence may be off by {t:.3f} degrees at once")
+
+
+def _with_margins(design: FeederDesign, t: float) -> FeederDesign:
+    fences = tuple(Fence(f.angle, margin_deg=t) for f in design.fences)
+    object.__setattr__(design, "fences", fences)
+    return design
+
+
+def most_robust_feeder(part, model, uncertainty: Uncertainty | None = None, *, cap: int = 50):
+    """Among all shortest designs (distinct class sequences, at most ``cap``), the most robust.
+
+    Returns
+    -------
+    best : RobustResult
+    n_designs : int
+    capped : bool
+    """
+    designs, capped = shortest_feeders(part, model, cap=cap)
+    if not designs[0].feasible:
+        return tune_robustness(designs[0], uncertainty), 0, False
+    results = [tune_robustness(d, uncertainty) for d in designs]
+    ok = [r for r in results if r.status == "optimal"]
+    best = max(ok, key=lambda r: r.margin_deg) if ok else results[0]
+    return best, len(designs), capped
