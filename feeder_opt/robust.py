@@ -130,6 +130,7 @@ class RobustResult:
     solver: str = ""
     solver_stats: dict = field(default_factory=dict)
     uncertainty: Uncertainty = field(default_factory=Uncertainty)
+    grid_angles: tuple = ()
 
     def to_json(self) -> dict:
         u = self.uncertainty
@@ -137,7 +138,7 @@ class RobustResult:
             "status": self.status, "margin_deg": self.margin_deg, "grid_margin_deg": self.grid_margin_deg,
             "tolerances_deg": list(self.tolerances_deg), "message": self.message, "solver": self.solver,
             "solver_stats": self.solver_stats, "friction_range": list(u.friction_range) if u.friction_range else None,
-            "com_radius": u.com_radius, "preference": u.preference,
+            "com_radius": u.com_radius, "preference": u.preference, "grid_angles_deg": list(self.grid_angles),
         }
 
 
@@ -382,7 +383,8 @@ def tune_robustness(design: FeederDesign, uncertainty: Uncertainty | None = None
     _verify_robust(tuned, t, unc, rng)
     info["wall_time"] = time.perf_counter() - t0
     return RobustResult("optimal", tuned, t, grid_t, tuple(per), solver=solver, solver_stats=info,
-                        uncertainty=unc, message=f"every fence may be off by {t:.3f} degrees at once")
+                        uncertainty=unc, message=f"every fence may be off by {t:.3f} degrees at once",
+                        grid_angles=tuple(design.angles))
 
 
 def _with_margins(design: FeederDesign, t: float) -> FeederDesign:

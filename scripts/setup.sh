@@ -2,7 +2,7 @@
 # One-command set-up on a fresh Debian machine (idempotent):
 #   Debian packages that are missing, the Python environment in .venv from the
 #   pinned lock, the package itself; then the main job on a bundled part.
-#   ./scripts/setup.sh            set up, then run `feeder-opt design models/pentagon.json`
+#   ./scripts/setup.sh            set up, then run `feeder-opt design models/rectangle-2x1.json`
 #   ./scripts/setup.sh --no-run   set up only (CI)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -36,6 +36,6 @@ else
 fi
 
 if [ "${1:-}" != "--no-run" ]; then
-  echo "setup: running the main job: feeder-opt design models/pentagon.json" >&2
-  .venv/bin/feeder-opt design models/pentagon.json
+  echo "setup: running the main job: feeder-opt design models/rectangle-2x1.json" >&2
+  .venv/bin/feeder-opt design models/rectangle-2x1.json
 fi
