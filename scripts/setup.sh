@@ -8,7 +8,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PY=${PYTHON:-python3}
-APT_PACKAGES=(poppler-utils libharfbuzz-subset0)
+# Debian packages the project needs beyond python3 (none yet: reports will add poppler-utils and
+# libharfbuzz-subset0 for WeasyPrint, chromium for browser checks).
+APT_PACKAGES=()
 
 missing=()
 for p in "${APT_PACKAGES[@]}"; do

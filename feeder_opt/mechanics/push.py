@@ -149,8 +149,8 @@ class PushFunction:
         >>> from feeder_opt.geometry.polygon import make_part
         >>> pf = push_function(make_part([[0, 0], [2, 0], [2, 1], [0, 1]]), 1, 0.0)
         >>> lo, hi = pf.index([0.0, 26.565051177077994, 400.0])
-        >>> lo.tolist(), hi.tolist()
-        [[3, 0, 4], [3, 1, 4]]
+        >>> lo.tolist(), hi.tolist()  # 0 lies below bp[0] = 26.57: basin 3, one turn down
+        ([-1, -1, 4], [-1, 0, 4])
         """
         if self.tumbles:
             raise ValueError("the part tumbles on this side: no push function")

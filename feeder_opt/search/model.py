@@ -69,7 +69,7 @@ class FeederModel:
         out = []
         i = 0
         while True:
-            g = round(self.angle_min + i * self.angle_step, 9)
+            g = float(round(self.angle_min + i * self.angle_step, 9))
             if g > self.angle_max + 1e-9:
                 break
             if g > phi:
