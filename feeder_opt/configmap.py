@@ -1,0 +1,412 @@
+"""Configuration maps: sampled Boolean matrices, bands, kernels, code sets.
+
+The relation "a part arriving in world orientation ``theta_i`` can leave in
+``theta_f``" of one fence (MODEL.md section 6; seed, section 3), either sampled
+on ``N`` bins ``[i*360/N, (i+1)*360/N)`` (:func:`sampled_map`, :func:`compose`)
+or symbolic: per stable edge ``j`` a band ``B_j`` of exit orientations and a
+kernel ``K_j`` of initial orientations (:func:`configuration_map`), composed by
+the seed's code sets ``C_j = {k | K2_j meets B1_k}`` (:func:`code_sets`,
+:func:`symbolic_product`) and drawn on bins by :func:`rasterize`.
+
+A side on which the part tumbles has an empty map (no band; all False). Under
+exit ``band`` an unclean exit (MODEL.md section 3) may leave in any orientation:
+its band is the whole circle, in both forms.
+
+Examples
+--------
+>>> from feeder_opt.geometry.polygon import make_part
+>>> rect = make_part([[0, 0], [2, 0], [2, 1], [0, 1]])
+>>> m1 = configuration_map(rect, 30.0, 0.0, exit="fence")
+>>> m1.bands[:, 0].tolist()
+[150.0, 60.0, 330.0, 240.0]
+>>> m2 = configuration_map(rect, -45.0, 0.0, exit="fence")
+>>> code_sets(m2, m1)
+(frozenset({3}), frozenset({0}), frozenset({1}), frozenset({2}))
+>>> s1, s2 = (sampled_map(rect, g, 0.0, "fence", 72) for g in (30.0, -45.0))
+>>> bool((rasterize(symbolic_product([m1, m2]), 72) == compose(s1, s2)).all())
+True
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from .constants import tol
+from .geometry.angles import ccw_distance, wrap360
+from .geometry.polygon import Part
+from .mechanics.exits import check_exit, clean_exit, exit_orientations
+from .mechanics.push import friction_angle, jams, push_function
+
+__all__ = ["ConfigurationMap", "SymbolicProduct", "code_sets", "compose", "configuration_map",
+           "rasterize", "sampled_map", "symbolic_product"]
+
+
+def _ro(a, dtype=float, copy: bool = True) -> np.ndarray:
+    """A read-only array (``copy=False``: ``a`` is fresh and nobody else holds it)."""
+    a = np.array(a, dtype=dtype, copy=True) if copy else a
+    a.flags.writeable = False
+    return a
+
+
+def _check_fence(gamma, mu) -> int:
+    """Validate a fence angle against the no-jam condition; return its side."""
+    real = (int, float, np.integer, np.floating)
+    if isinstance(gamma, bool) or not (isinstance(gamma, real) and math.isfinite(gamma) and 0 < abs(gamma) < 90):
+        raise ValueError(f"fence angle must be a number with 0 < |gamma| < 90 degrees, got {gamma!r}")
+    if isinstance(mu, real) and mu >= 0 and jams(gamma, mu):
+        raise ValueError(f"fence angle {gamma!r} jams parts at friction {mu!r}: "
+                         f"expected |gamma| > atan(mu) = {friction_angle(mu):.6g} degrees")
+    return 1 if gamma > 0 else -1
+
+
+def _check_bins(n_bins) -> int:
+    if isinstance(n_bins, bool) or not isinstance(n_bins, (int, np.integer)) or n_bins < 1:
+        raise ValueError(f"n_bins must be a positive integer, got {n_bins!r}")
+    return int(n_bins)
+
+
+def _centres(n: int) -> np.ndarray:
+    """World orientation at the centre of each of ``n`` bins."""
+    return (np.arange(n) + 0.5) * (360.0 / n)
+
+
+def _meets_bins(lo, hi, n: int) -> np.ndarray:
+    """Boolean ``(len(lo), n)``: which half-open bins the closed arcs ``[lo, hi]`` meet."""
+    lo = np.asarray(lo, dtype=float).reshape(-1)
+    width = np.asarray(hi, dtype=float).reshape(-1) - lo
+    start_deg = wrap360(lo)
+    start = np.minimum(np.floor(start_deg * n / 360.0).astype(np.int64), n - 1)
+    stop = np.floor((start_deg + width) * n / 360.0).astype(np.int64)
+    end = start + np.clip(stop - start + 1, 1, n)  # exclusive, at most start + n
+    keys, inverse = np.unique(start * (2 * n + 1) + end, return_inverse=True)  # draw distinct rows once
+    first, last = (keys // (2 * n + 1))[:, None], (keys % (2 * n + 1))[:, None]
+    cols = np.arange(n)[None, :]
+    return (((cols >= first) & (cols < last)) | (cols + n < last))[inverse.reshape(-1)]
+
+
+def _is_full(width) -> np.ndarray:
+    return np.asarray(width) >= 360.0 - tol.angle_deg
+
+
+def _contains(arcs: np.ndarray, x: np.ndarray, tolerance: float) -> np.ndarray:
+    """Boolean ``(len(arcs), len(x))``: the closed arcs, grown by ``tolerance``, contain ``x``."""
+    lo, width = arcs[:, 0], arcs[:, 1] - arcs[:, 0]
+    d = ccw_distance(lo[:, None] - tolerance, np.asarray(x, dtype=float)[None, :])
+    return (d <= (width + 2 * tolerance)[:, None]) | _is_full(width)[:, None]
+
+
+def _arcs_meet(grown: np.ndarray, other: np.ndarray, tolerance: float) -> np.ndarray:
+    """Boolean ``(len(grown), len(other))``: closed arcs meet, the first grown by ``tolerance``.
+
+    A negative ``tolerance`` shrinks the first arcs (one shrunk to nothing meets
+    nothing); full circles stay full.
+    """
+    full_a, full_b = _is_full(grown[:, 1] - grown[:, 0]), _is_full(other[:, 1] - other[:, 0])
+    a_lo = grown[:, 0] - tolerance
+    a_w = grown[:, 1] - grown[:, 0] + 2 * tolerance
+    b_lo, b_w = other[:, 0], other[:, 1] - other[:, 0]
+    b_in_a = ccw_distance(a_lo[:, None], b_lo[None, :]) <= a_w[:, None]
+    a_in_b = ccw_distance(b_lo[None, :], a_lo[:, None]) <= b_w[None, :]
+    meet = (b_in_a | a_in_b) & (a_w >= 0)[:, None]
+    return meet | full_a[:, None] | full_b[None, :]
+
+
+def _arcs(lo, hi) -> np.ndarray:
+    """Arcs as ``(K, 2)`` lifted pairs, ``lo`` in [0, 360), ``hi - lo`` kept."""
+    lo, hi = (np.asarray(a, dtype=float).reshape(-1) for a in np.broadcast_arrays(lo, hi))
+    start = wrap360(lo)
+    return np.stack([start, start + (hi - lo)], axis=1)
+
+
+def sampled_map(part: Part, gamma: float, mu: float, exit: str = "band", n_bins: int = 720) -> np.ndarray:
+    """The sampled Boolean configuration map of one fence.
+
+    Row ``i`` samples the centre of bin ``i``: its contact normal
+    ``nu = 270 - gamma - theta`` is pushed to its stable edge (both neighbours
+    on a breakpoint) and every column bin its exit orientations meet is set.
+
+    Parameters
+    ----------
+    part : Part
+    gamma, mu : float
+        Signed fence angle (degrees, ``0 < |gamma| < 90``) and fence friction; no jam: ``|gamma| > atan(mu)``.
+    exit : {"band", "belt", "fence"}
+        Exit model (MODEL.md section 3); an unclean ``band`` exit fills the row.
+    n_bins : int
+
+    Returns
+    -------
+    ndarray of bool, shape (n_bins, n_bins), read-only (all False if the part tumbles)
+
+    Examples
+    --------
+    >>> from feeder_opt.geometry.polygon import make_part
+    >>> sq = make_part([[0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> sampled_map(sq, 30.0, 0.0, exit="fence", n_bins=8).argmax(axis=1).tolist()
+    [1, 1, 3, 3, 5, 5, 7, 7]
+    """
+    side = _check_fence(gamma, mu)
+    check_exit(exit)
+    n = _check_bins(n_bins)
+    pf = push_function(part, side, mu)
+    out = np.zeros((n, n), dtype=bool)
+    if pf.tumbles:
+        return _ro(out, bool, copy=False)
+    clean = clean_exit(part, pf, gamma) if exit == "band" else np.ones(pf.n_stable, dtype=bool)
+    for lifted in pf.index(270.0 - gamma - _centres(n)):  # the lo, then the hi neighbour
+        lo, hi = exit_orientations(pf.eta_lifted(lifted), gamma, exit)
+        out |= _meets_bins(lo, np.where(clean[lifted % pf.n_stable], hi, lo + 360.0), n)
+    return _ro(out, bool, copy=False)
+
+
+def _row_classes(m: np.ndarray):
+    """The distinct rows of a Boolean matrix and each row's class index."""
+    packed = np.ascontiguousarray(np.packbits(m, axis=1))
+    keys = packed.view(np.dtype((np.void, packed.shape[1]))).reshape(-1)
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    return m[first], inverse.reshape(-1)
+
+
+def _or_rows(select: np.ndarray, words: np.ndarray) -> np.ndarray:
+    """Per row of ``select``, the bitwise OR of the rows of ``words`` it selects."""
+    out = np.zeros((len(select), words.shape[1]), dtype=words.dtype)
+    step = max(1, (1 << 21) // words.size)  # bounds the gathered temporary
+    for r0 in range(0, len(select), step):
+        i, j = np.nonzero(select[r0:r0 + step])
+        if len(i):
+            starts = np.flatnonzero(np.diff(i, prepend=-1))
+            out[r0 + i[starts]] = np.bitwise_or.reduceat(words[j], starts, axis=0)
+    return out
+
+
+def _bool_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``C[i, f] = OR_x a[i, x] AND b[x, f]``, exact and BLAS-free.
+
+    Configuration maps and their products have few distinct rows (one per
+    kernel, plus breakpoint rows): group the columns of ``a`` by the row class
+    of ``b``, then OR the bit-packed class rows of ``b`` per distinct row of ``a``.
+    """
+    if 0 in a.shape or b.shape[1] == 0:
+        return np.zeros((a.shape[0], b.shape[1]), dtype=bool)
+    rows_a, class_a = _row_classes(a)
+    rows_b, class_b = _row_classes(b)
+    order = np.argsort(class_b, kind="stable")
+    starts = np.searchsorted(class_b[order], np.arange(len(rows_b)))
+    reach = np.logical_or.reduceat(rows_a[:, order], starts, axis=1)  # (distinct a) x (distinct b)
+    words = np.packbits(np.pad(rows_b, ((0, 0), (0, -b.shape[1] % 64))), axis=1).view(np.uint64)
+    packed = _or_rows(reach, words)
+    return np.unpackbits(packed.view(np.uint8), axis=1, count=b.shape[1]).view(bool)[class_a]
+
+
+def compose(*maps) -> np.ndarray:
+    """Boolean product of sampled ``N x N`` maps, first fence first (the seed's ``M2 M1``).
+
+    ``compose(M1, M2)[i, f] = OR_a M1[i, a] AND M2[a, f]``; the result is read-only.
+
+    Examples
+    --------
+    >>> a = np.array([[1, 0], [1, 0]], dtype=bool)
+    >>> b = np.array([[0, 1], [1, 0]], dtype=bool)
+    >>> compose(a, b).astype(int).tolist()
+    [[0, 1], [0, 1]]
+    """
+    if not maps:
+        raise ValueError("compose needs at least one sampled map, got none")
+    mats = [np.asarray(m) for m in maps]
+    n = mats[0].shape[0] if mats[0].ndim == 2 else -1
+    for i, m in enumerate(mats):
+        if m.dtype != bool or m.shape != (n, n):
+            raise ValueError(f"map {i} must be a square Boolean matrix like map 0 ({n} x {n}), "
+                             f"got {m.dtype} of shape {m.shape}")
+    out = mats[0]
+    for m in mats[1:]:
+        out = _bool_product(out, m)
+    return _ro(out, bool, copy=len(mats) == 1)
+
+
+@dataclass(frozen=True, eq=False)
+class ConfigurationMap:
+    """The symbolic configuration map of one fence: the seed's bands and kernels.
+
+    Index ``j`` runs over the stable edges of the side in basin order. Arcs are
+    closed world-orientation arcs, lifted ``(lo, hi)`` pairs with ``lo`` in
+    [0, 360) and ``hi - lo`` the width (360: the whole circle).
+
+    Attributes
+    ----------
+    gamma, side, mu, exit : float, int, float, str
+        Signed fence angle (degrees), its side (+1 left, -1 right), friction, exit model.
+    edges, eta : ndarray, shape (K,)
+        Hull edge index and lifted normal of each stable edge (as in ``PushFunction``).
+    bands : ndarray, shape (K, 2)
+        ``B_j``: the orientations in which the part leaves on edge ``j``.
+    kernels : ndarray, shape (K, 2)
+        ``K_j``: the initial orientations whose contact normal lies in basin
+        ``j``, closed (a breakpoint goes to both neighbours).
+    clean : ndarray of bool, shape (K,)
+        Whether edge ``j`` exits cleanly (always under ``belt``, ``fence``).
+    """
+
+    gamma: float
+    side: int
+    mu: float
+    exit: str
+    edges: np.ndarray
+    eta: np.ndarray
+    bands: np.ndarray
+    kernels: np.ndarray
+    clean: np.ndarray
+
+    def __post_init__(self):
+        for name, dtype, shape in (("edges", int, (-1,)), ("eta", float, (-1,)), ("bands", float, (-1, 2)),
+                                   ("kernels", float, (-1, 2)), ("clean", bool, (-1,))):
+            object.__setattr__(self, name, _ro(np.reshape(getattr(self, name), shape), dtype))
+
+    def __eq__(self, other):
+        if not isinstance(other, ConfigurationMap):
+            return NotImplemented
+        return all(np.array_equal(getattr(self, f.name), getattr(other, f.name)) for f in fields(self))
+
+    __hash__ = None  # type: ignore[assignment]
+
+    @property
+    def n_bands(self) -> int:
+        """Number ``K`` of bands, kernels and stable edges (0: the part tumbles)."""
+        return len(self.edges)
+
+
+def configuration_map(part: Part, gamma: float, mu: float, exit: str = "band") -> ConfigurationMap:
+    """The symbolic configuration map of fence ``gamma`` (arguments as :func:`sampled_map`).
+
+    Examples
+    --------
+    >>> from feeder_opt.geometry.polygon import make_part
+    >>> rect = make_part([[0, 0], [2, 0], [2, 1], [0, 1]])
+    >>> cm = configuration_map(rect, 60.0, 0.0)
+    >>> cm.bands[0].tolist(), cm.kernels[0].round(3).tolist()
+    ([90.0, 120.0], [56.565, 183.435])
+    """
+    side = _check_fence(gamma, mu)
+    check_exit(exit)
+    pf = push_function(part, side, mu)  # a tumbling side gives empty arrays throughout
+    clean = clean_exit(part, pf, gamma) if exit == "band" else np.ones(pf.n_stable, dtype=bool)
+    lo, hi = np.broadcast_arrays(*exit_orientations(pf.eta, gamma, exit))
+    bands = _arcs(lo, np.where(clean, hi, lo + 360.0))
+    kernels = _arcs(270.0 - gamma - pf.bp[1:], 270.0 - gamma - pf.bp[:-1])
+    return ConfigurationMap(float(gamma), side, float(mu), exit, pf.edges, pf.eta, bands, kernels, clean)
+
+
+def _check_maps(maps) -> tuple:
+    maps = tuple(maps)
+    if not maps:
+        raise ValueError("a product needs at least one configuration map, got none")
+    for i, m in enumerate(maps):
+        if not isinstance(m, ConfigurationMap):
+            raise TypeError(f"map {i} must be a ConfigurationMap, got {type(m).__name__}")
+    return maps
+
+
+def code_sets(second: ConfigurationMap, first: ConfigurationMap, *,
+              tolerance: float = tol.angle_deg) -> tuple[frozenset[int], ...]:
+    """The seed's code sets ``C_j = {k | K2_j meets B1_k}``, fence ``first`` met first.
+
+    Kernels grow by ``tolerance`` at both ends before the test: MODEL.md's 1e-9
+    degrees, as in the on-breakpoint rule; a negative value shrinks them. Returns
+    one frozenset per band ``j`` of ``second``: the band indices ``k`` of ``first``.
+
+    Examples
+    --------
+    >>> from feeder_opt.geometry.polygon import make_part
+    >>> tri = make_part([[0, 0], [4, 0], [1, 2]])
+    >>> code_sets(configuration_map(tri, -40.0, 0.0), configuration_map(tri, 40.0, 0.0))
+    (frozenset({2}), frozenset({0}), frozenset({1}))
+    """
+    _check_maps([first, second])
+    meet = _arcs_meet(second.kernels, first.bands, float(tolerance))
+    return tuple(frozenset(np.flatnonzero(row).tolist()) for row in meet)
+
+
+@dataclass(frozen=True, eq=False)
+class SymbolicProduct:
+    """The product ``M_n ... M_1`` of symbolic maps, as bands and code sets.
+
+    Its relation is ``union_j B^n_j x (union_{k in codes[j]} K^1_k)``.
+
+    Attributes
+    ----------
+    maps : tuple of ConfigurationMap
+        The fences, first met first.
+    codes : tuple of frozenset of int
+        One per band ``j`` of the last map: the first map's kernels that can end in it.
+    """
+
+    maps: tuple
+    codes: tuple
+
+    def __eq__(self, other):
+        if not isinstance(other, SymbolicProduct):
+            return NotImplemented
+        return (len(self.maps) == len(other.maps) and all(a == b for a, b in zip(self.maps, other.maps))
+                and self.codes == other.codes)
+
+    __hash__ = None  # type: ignore[assignment]
+
+    bands = property(lambda self: self.maps[-1].bands, doc="Bands of the last map.")
+    kernels = property(lambda self: self.maps[0].kernels, doc="Kernels of the first map.")
+
+    @property
+    def reachable(self) -> tuple[int, ...]:
+        """Bands of the last map that some initial orientation reaches."""
+        return tuple(j for j, c in enumerate(self.codes) if c)
+
+
+def symbolic_product(maps, *, tolerance: float = tol.angle_deg) -> SymbolicProduct:
+    """Compose symbolic maps, first fence first, through code sets.
+
+    As in the seed: ``C^{21} = code_sets(M2, M1)``, then
+    ``C^{321}_j = union_{k in C^{32}_j} C^{21}_k``; ``tolerance`` goes to
+    :func:`code_sets` at every step.
+
+    Examples
+    --------
+    >>> from feeder_opt.geometry.polygon import make_part
+    >>> tri = make_part([[0, 0], [4, 0], [1, 2]])
+    >>> fences = [configuration_map(tri, g, 0.0, "fence") for g in (10.0, -40.0)]
+    >>> symbolic_product(fences).codes
+    (frozenset(), frozenset({0, 1}), frozenset({2}))
+    """
+    maps = _check_maps(maps)
+    codes = tuple(frozenset([j]) for j in range(maps[0].n_bands))
+    for prev, nxt in zip(maps, maps[1:]):
+        step = code_sets(nxt, prev, tolerance=tolerance)
+        codes = tuple(frozenset().union(*(codes[k] for k in c)) for c in step)
+    return SymbolicProduct(maps, codes)
+
+
+def rasterize(product, n_bins: int = 720) -> np.ndarray:
+    """Draw a symbolic product (or one map) on ``n_bins`` bins, as :func:`sampled_map` does.
+
+    Entry ``[i, f]`` is set iff the centre of bin ``i`` lies in a first-map
+    kernel listed for a band ``j`` (closed, 1e-9 degrees) and band ``j`` meets bin ``f``.
+
+    Examples
+    --------
+    >>> from feeder_opt.geometry.polygon import make_part
+    >>> sq = make_part([[0, 0], [1, 0], [1, 1], [0, 1]])
+    >>> rasterize(configuration_map(sq, 30.0, 0.0, "fence"), 8).argmax(axis=1).tolist()
+    [1, 1, 3, 3, 5, 5, 7, 7]
+    """
+    if isinstance(product, ConfigurationMap):
+        product = symbolic_product([product])
+    elif not isinstance(product, SymbolicProduct):
+        raise TypeError(f"rasterize needs a SymbolicProduct or ConfigurationMap, got {type(product).__name__}")
+    n = _check_bins(n_bins)
+    rows = _contains(product.kernels, _centres(n), tol.angle_deg).T
+    cols = _meets_bins(product.bands[:, 0], product.bands[:, 1], n)
+    code = np.zeros((len(product.kernels), len(product.codes)), dtype=bool)
+    for j, c in enumerate(product.codes):
+        code[sorted(c), j] = True
+    return _ro(_bool_product(_bool_product(rows, code), cols), bool, copy=False)
