@@ -174,14 +174,14 @@ def _fail(label: str, problem: str) -> InvalidPartError:
 
 def _clean_ring(ring, label: str, what: str) -> np.ndarray:
     a = np.asarray(ring, dtype=float)
+    if a.size == 0:
+        raise _fail(label, f"{what} has 0 distinct vertices, needs at least 3")
     if a.ndim != 2 or a.shape[1] != 2:
         raise _fail(label, f"{what} must be a list of [x, y] pairs")
     bad = ~np.isfinite(a).all(axis=1)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise _fail(label, f"{what} vertex {i} has a non-finite coordinate")
-    if len(a) == 0:
-        raise _fail(label, f"{what} has 0 distinct vertices, needs at least 3")
     size = float(np.ptp(a, axis=0).max()) or 1.0
     eps = tol.duplicate_rel * size
     keep = np.ones(len(a), dtype=bool)
@@ -195,12 +195,14 @@ def _clean_ring(ring, label: str, what: str) -> np.ndarray:
     return a
 
 
-def _validity_problem(poly: Polygon) -> str:
+def _validity_problem(poly: Polygon, what: str = "outline") -> str:
     why = explain_validity(poly)
     m = re.search(r"\[([-\d.eE+]+) ([-\d.eE+]+)\]", why)
     where = f" near ({float(m.group(1)):.6g}, {float(m.group(2)):.6g})" if m else ""
+    if what == "holes" and "Self-intersection" in why:  # the rings are simple on their own
+        return f"a hole touches or crosses the outline or another hole{where}"
     if "Self-intersection" in why or "Ring Self-intersection" in why:
-        return f"outline intersects itself{where}"
+        return f"{what} intersects itself{where}"
     if "Too few points" in why:
         return "outline has too few distinct points"
     if "Hole lies outside shell" in why:
@@ -283,6 +285,9 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
     outline = _clean_ring(vertices, label, "outline")
     rings = [_clean_ring(h, label, f"hole {i}") for i, h in enumerate(holes)]
     shell = Polygon(outline)
+    # collinear vertices first: GEOS calls such an outline self-intersecting
+    if not shapely.MultiPoint(outline).convex_hull.area > 0:
+        raise _fail(label, "outline has zero area (its vertices are collinear)")
     if not shell.is_valid:
         raise _fail(label, _validity_problem(shell))
     if shell.area <= 0 or not math.isfinite(shell.area):
@@ -290,9 +295,12 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
     if not LinearRing(outline).is_ccw:
         outline = outline[::-1]
     rings = [r if not LinearRing(r).is_ccw else r[::-1] for r in rings]
+    for i, r in enumerate(rings):
+        if not Polygon(r).is_valid:
+            raise _fail(label, _validity_problem(Polygon(r), f"hole {i}"))
     poly = Polygon(outline, rings)
     if rings and not poly.is_valid:
-        raise _fail(label, _validity_problem(poly))
+        raise _fail(label, _validity_problem(poly, "holes"))
     if poly.area <= 1e-12 * shell.area:
         raise _fail(label, "part has zero area (its holes cover it)")
     hull = _convex_hull(shell)
@@ -312,7 +320,10 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
     if not inside:
         raise _fail(label, f"centre of mass ({com_arr[0]:.6g}, {com_arr[1]:.6g}) is not strictly inside the convex hull")
     s = _hull_symmetry(hull - com_arr)
-    sp = _part_symmetry(poly, com_arr, s, size) if s > 1 else 1
+    if s == 1 or (not rings and len(outline) == len(hull)):
+        sp = s  # a convex outline without holes is its own hull (skips an O(n^2) Hausdorff distance)
+    else:
+        sp = _part_symmetry(poly, com_arr, s, size)
     return Part(
         name=name, vertices=_readonly(outline), holes=tuple(_readonly(r) for r in rings),
         com=_readonly(com_arr), hull=_readonly(hull), symmetry=s, part_symmetry=sp,

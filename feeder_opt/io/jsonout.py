@@ -1,0 +1,197 @@
+"""JSON out (CONTRACTS.md): the ``part`` object, the analysis document, atomic writes.
+
+Angles are in [0, 360) and rounded to :data:`ANGLE_DECIMALS` decimals;
+lengths to :data:`LENGTH_DECIMALS`. Fields are only ever added, never renamed.
+
+Examples
+--------
+>>> from feeder_opt.geometry.polygon import make_part
+>>> rect = make_part([[0, 0], [2, 0], [2, 1], [0, 1]], name="rect")
+>>> part_json(rect, 0.6)["stable_edges_deg"]
+{'left': [90.0, 270.0], 'right': [90.0, 270.0]}
+>>> angle_out(359.9999999999999), angle_out(-90.0)
+(0.0, 270.0)
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import stat
+import sys
+import tempfile
+
+from ..errors import FeederError
+from ..geometry.angles import wrap360
+from ..geometry.polygon import Part
+from ..mechanics.push import push_function
+
+__all__ = [
+    "ANALYSIS_SCHEMA",
+    "ANGLE_DECIMALS",
+    "LENGTH_DECIMALS",
+    "OutputError",
+    "analysis_json",
+    "angle_out",
+    "dumps",
+    "length_out",
+    "part_json",
+    "write_json_atomic",
+]
+
+ANALYSIS_SCHEMA = "feeder-opt.analysis/1"
+ANGLE_DECIMALS = 9
+LENGTH_DECIMALS = 9
+
+
+class OutputError(FeederError, OSError):
+    """An output file could not be written (names the file and the reason)."""
+
+
+def angle_out(a: float) -> float:
+    """An angle for JSON: wrapped into [0, 360) *after* rounding, no ``-0.0``."""
+    r = round(float(wrap360(float(a))), ANGLE_DECIMALS) + 0.0
+    return 0.0 if r >= 360.0 else r
+
+
+def length_out(x: float) -> float:
+    """A length (or other real) for JSON, rounded, no ``-0.0``."""
+    return round(float(x), LENGTH_DECIMALS) + 0.0
+
+
+def _angles(values) -> list:
+    return sorted(angle_out(a) for a in values)
+
+
+def _part_object(part: Part, left_deg, right_deg) -> dict:
+    return {
+        "name": part.name,
+        "source": part.source,
+        "units": part.units,
+        "n_vertices": int(len(part.vertices)),
+        "n_hull_vertices": int(len(part.hull)),
+        "com": [length_out(c) for c in part.com],
+        "symmetry": int(part.symmetry),
+        "stable_edges_deg": {"left": _angles(left_deg), "right": _angles(right_deg)},
+        "part_symmetry": int(part.part_symmetry),
+        "com_given": bool(part.com_given),
+    }
+
+
+def part_json(part: Part, mu: float) -> dict:
+    """CONTRACTS.md's design-JSON ``part`` object for ``part`` under fence friction ``mu``.
+
+    Adds ``part_symmetry`` (``s'``) and ``com_given`` to the contract's fields.
+    """
+    left = push_function(part, +1, mu).stable_edges_deg()
+    right = push_function(part, -1, mu).stable_edges_deg()
+    return _part_object(part, left, right)
+
+
+def _fence_length_json(fl, units: str):
+    if fl is None:
+        return None
+    bounded = math.isfinite(fl.push_distance)
+    return {
+        "angle_deg": length_out(fl.gamma_deg),
+        "margin_deg": length_out(fl.margin_deg),
+        "bounded": bounded,
+        "push_distance": length_out(fl.push_distance) if bounded else None,
+        "belt_travel": length_out(fl.belt_travel) if bounded else None,
+        "units": units,
+        "worst_start_deg": angle_out(fl.worst_start_deg),
+    }
+
+
+def _side_json(sa) -> dict:
+    return {
+        "tumbles": sa.tumbles,
+        "stable_edges": [
+            {"edge_normal_deg": angle_out(e), "hull_edge": h, "clean_exit_min_angle_deg": length_out(c)}
+            for e, h, c in zip(sa.stable_edges_deg, sa.hull_edges, sa.clean_exit_deg)
+        ],
+    }
+
+
+def analysis_json(analysis) -> dict:
+    """The ``analyze --json`` document (schema ``feeder-opt.analysis/1``) of a :class:`~feeder_opt.analysis.PartAnalysis`."""
+    a = analysis
+    part = a.part
+    g = part.geometry
+    return {
+        "schema": ANALYSIS_SCHEMA,
+        "part": _part_object(part, a.left.stable_edges_deg, a.right.stable_edges_deg),
+        "friction": float(a.mu),
+        "breakpoints_deg": {"left": _angles(a.left.breakpoints_deg), "right": _angles(a.right.breakpoints_deg)},
+        "friction_angle_deg": length_out(a.friction_angle_deg),
+        "hull": {
+            "vertices": [[length_out(x), length_out(y)] for x, y in part.hull],
+            "radius": length_out(g.radius),
+        },
+        "tumbles": {"left": a.left.tumbles, "right": a.right.tumbles},
+        "sides": {"left": _side_json(a.left), "right": _side_json(a.right)},
+        "knife_edges": [
+            {"side": "left" if k.side > 0 else "right", "hull_edge": k.hull_edge, "vertex": k.vertex,
+             "margin_deg": length_out(k.margin_deg), "message": k.message}
+            for k in a.knife_edges
+        ],
+        "fence_length": {
+            "left": _fence_length_json(a.left.fence_length, part.units),
+            "right": _fence_length_json(a.right.fence_length, part.units),
+        },
+        "warnings": list(a.warnings),
+    }
+
+
+def dumps(obj) -> str:
+    """The JSON text feeder-opt writes: indented, no NaN or Infinity, one trailing newline."""
+    return json.dumps(obj, indent=2, allow_nan=False) + "\n"
+
+
+def _file_mode(target: str) -> int:
+    """Keep an existing file's permissions; a new file gets the usual ``0o666 & ~umask``."""
+    try:
+        return stat.S_IMODE(os.stat(target).st_mode)
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        return 0o666 & ~umask
+
+
+def write_json_atomic(path_or_dash, obj) -> None:
+    """Write ``obj`` as JSON to a file, or to stdout for ``"-"``.
+
+    A file is written to a temporary file in the same directory and moved
+    into place with :func:`os.replace`, so it is either the old file or the
+    whole new one, never half-written.
+
+    Raises
+    ------
+    OutputError
+        The file cannot be written (names the file and the reason).
+    ValueError
+        ``obj`` holds a NaN or infinity (nothing is written).
+    """
+    text = dumps(obj)  # serialise first: a bad object writes nothing
+    target = os.fspath(path_or_dash)
+    if target == "-":
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        return
+    directory = os.path.dirname(os.path.abspath(target))
+    tmp = None
+    try:
+        fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{os.path.basename(target)}.", suffix=".tmp")
+        os.chmod(tmp, _file_mode(target))
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, target)
+        tmp = None
+    except OSError as e:
+        raise OutputError(f"{target}: cannot write ({e.strerror or e})") from None
+    finally:
+        if tmp is not None and os.path.exists(tmp):
+            os.unlink(tmp)

@@ -1,0 +1,59 @@
+"""Shared fixtures and the hypothesis profile (deterministic, so CI is stable)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, settings
+
+from feeder_opt import make_part
+
+ROOT = Path(__file__).resolve().parent.parent
+MODELS = ROOT / "models"
+
+settings.register_profile(
+    "ci", derandomize=True, max_examples=60, deadline=None, database=None, print_blob=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.register_profile("dev", max_examples=300, deadline=None)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+RECTANGLE = [[0, 0], [2, 0], [2, 1], [0, 1]]
+TRIANGLE = [[0, 0], [4, 0], [1, 2]]
+QUADRILATERAL = [[0, 0], [5, 0], [4, 2], [1, 3]]
+
+
+@pytest.fixture
+def models_dir() -> Path:
+    return MODELS
+
+
+@pytest.fixture
+def rect():
+    return make_part(RECTANGLE, name="rectangle")
+
+
+@pytest.fixture
+def triangle():
+    return make_part(TRIANGLE, name="triangle")
+
+
+@pytest.fixture
+def quad():
+    return make_part(QUADRILATERAL, name="quadrilateral")
+
+
+def regular_polygon(n: int, radius: float = 1.0, phase_deg: float = 0.0) -> np.ndarray:
+    t = np.radians(phase_deg) + 2 * np.pi * np.arange(n) / n
+    return radius * np.c_[np.cos(t), np.sin(t)]
+
+
+def star_polygon(rng: np.random.Generator, n: int, r_min: float = 0.3) -> np.ndarray:
+    """A random star-shaped polygon about the origin (simple by construction)."""
+    gaps = rng.uniform(0.2, 1.0, n)
+    t = 2 * np.pi * np.cumsum(gaps) / gaps.sum()
+    r = rng.uniform(r_min, 1.0, n)
+    return np.c_[r * np.cos(t), r * np.sin(t)]
