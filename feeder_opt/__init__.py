@@ -17,24 +17,39 @@ from .errors import (
 from .geometry.polygon import Part, make_part
 from .io.parts import read_part
 from .mechanics import EXIT_MODELS, PushFunction, push_function
+from .mechanics.fence_length import FenceLength, fence_length
+from .analysis import PartAnalysis, analyze_part
+from .batch import design_many
+from .search import FeederDesign, FeederModel, Fence, shortest_feeder, shortest_feeders, verify_design
 
 __version__ = "0.1.0"
 
 __all__ = [
     "EXIT_MODELS",
+    "FeederDesign",
     "FeederError",
+    "FeederModel",
+    "Fence",
+    "FenceLength",
     "InvalidPartError",
     "ModelFormatError",
     "NoFeederError",
     "Part",
+    "PartAnalysis",
     "PushFunction",
     "SearchLimitError",
     "SolverError",
     "Tolerances",
     "VerificationError",
+    "analyze_part",
+    "design_many",
+    "fence_length",
     "make_part",
     "push_function",
     "read_part",
+    "shortest_feeder",
+    "shortest_feeders",
+    "verify_design",
     "tol",
     "__version__",
 ]

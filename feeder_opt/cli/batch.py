@@ -1,0 +1,146 @@
+"""``feeder-opt batch PATH...``: design a whole catalogue in parallel (see :mod:`feeder_opt.batch`)."""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import sys
+import threading
+
+import click
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, ProgressColumn, TextColumn, TimeRemainingColumn
+from rich.text import Text
+
+from ..batch import default_workers, find_part_files, run_batch, summary_lines
+from ..io.parts import SUPPORTED_SUFFIXES
+from ..mechanics.exits import EXIT_MODELS
+from . import EXIT_INVALID, EXIT_OK, exit_with, report_errors
+from .design import build_model, build_uncertainty, robust_options
+from .options import angle_step_option, angles_option, compose, friction_option, max_fences_option
+
+__all__ = ["command", "DEFAULT_TIME_LIMIT", "EXIT_INTERRUPTED"]
+
+DEFAULT_TIME_LIMIT = 60.0
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
+
+
+def _out_path(ctx, param, value):
+    if value is not None and not value.lower().endswith((".jsonl", ".csv")):
+        raise click.BadParameter(f"'{value}' must end in .jsonl or .csv", ctx=ctx, param=param)
+    return value
+
+
+def batch_options():
+    """The options of ``batch`` beyond ``design``'s: output, workers, resume, all exits, time limit."""
+    return compose(
+        click.option("--out", "out", type=click.Path(dir_okay=False), default=None, callback=_out_path,
+                     metavar="FILE.jsonl|FILE.csv",
+                     help="Write the records here (JSON lines or CSV); default: JSON lines on stdout."),
+        click.option("--workers", "workers", type=click.IntRange(min=1), default=None, metavar="N",
+                     help=f"Worker processes (default: all cores, here {default_workers()})."),
+        click.option("--resume", is_flag=True,
+                     help="Keep the records already in --out and design only the parts missing from it."),
+    )
+
+
+def _model_options():
+    return compose(
+        friction_option(), angles_option(), angle_step_option(),
+        click.option("--exit", "exit_model", type=click.Choice((*EXIT_MODELS, "all")), default="band",
+                     show_default=True, help="Exit model: band, belt, fence, or all (one record per model)."),
+        max_fences_option(),
+        click.option("--time-limit", "time_limit", type=click.FloatRange(min=0, min_open=True),
+                     default=DEFAULT_TIME_LIMIT, show_default=True, metavar="SECONDS",
+                     help="Per part and exit model: stop its search after this long (an error record)."),
+    )
+
+
+class _RateColumn(ProgressColumn):
+    def render(self, task) -> Text:
+        speed = task.finished_speed or task.speed
+        return Text(f"{speed:.1f} parts/s" if speed else "", style="progress.data.speed")
+
+
+@contextlib.contextmanager
+def _progress(enabled: bool):
+    """A transient bar on stderr; ``None`` when stderr is not a terminal."""
+    if not enabled:
+        yield None
+        return
+    console = Console(file=sys.stderr)
+    bar = Progress(TextColumn("designing"), BarColumn(), MofNCompleteColumn(), _RateColumn(),
+                   TimeRemainingColumn(), console=console, transient=True,
+                   redirect_stdout=False, redirect_stderr=False)
+    with bar:
+        yield bar
+
+
+@contextlib.contextmanager
+def _sigterm_interrupts():
+    """Within the run, SIGTERM stops it like Ctrl-C (records so far are written)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+@click.command("batch")
+@click.argument("paths", nargs=-1, required=True, metavar="PATH...",
+                type=click.Path(exists=True, path_type=str))
+@batch_options()
+@_model_options()
+@robust_options()
+@click.option("--checkpoint-seconds", "checkpoint_seconds", type=click.FloatRange(min=0), default=2.0,
+              hidden=True, help="Rewrite --out at least this often (seconds).")
+@report_errors
+def command(paths, out, workers, resume, friction, angles, angle_step, exit_model, max_fences, time_limit,
+            robust, friction_range, com_radius, prefer, cap, checkpoint_seconds):
+    """Design every part file under PATH... (folders are searched recursively).
+
+    One record per part and exit model, in path order: the design JSON plus
+    "status" (ok, infeasible or error) and "error". A part that cannot be read,
+    hits --time-limit or kills its worker is an error record; the others are
+    kept. --out is rewritten atomically every few seconds, so an interrupted
+    run (Ctrl-C, SIGTERM, a crash) leaves a valid file that --resume continues.
+    Progress and the summary go to stderr.
+
+    Exit codes: 0 every part processed without error (infeasible parts
+    included), 1 some record is an error or the input is invalid, 2 usage
+    error, 130 interrupted.
+    """
+    if resume and out is None:
+        raise click.UsageError("--resume needs --out FILE")
+    model = build_model(friction, angles, angle_step, "band" if exit_model == "all" else exit_model,
+                        max_fences, time_limit)
+    unc = build_uncertainty(friction_range, com_radius, prefer) if robust else None
+    if not find_part_files(paths):
+        suffixes = ", ".join(SUPPORTED_SUFFIXES)
+        raise click.UsageError(f"no part files ({suffixes}) under {' '.join(paths)}")
+    with _progress(sys.stderr.isatty()) as bar, _sigterm_interrupts():
+        task = bar.add_task("designing", total=None) if bar is not None else None
+
+        def on_result(result, done, total):
+            if bar is not None:
+                bar.update(task, completed=done, total=total)
+
+        try:
+            run = run_batch(paths, model, out=out, resume=resume, exits=exit_model, workers=workers,
+                            robust=robust, uncertainty=unc, cap=cap, checkpoint_seconds=checkpoint_seconds,
+                            on_result=on_result, stream=sys.stdout)
+        except KeyboardInterrupt:
+            where = f"; the records so far are in {out}, continue with --resume" if out else ""
+            click.echo(f"interrupted{where}", err=True)
+            exit_with(EXIT_INTERRUPTED)
+    for line in summary_lines(run):
+        click.echo(line, err=True)
+    exit_with(EXIT_OK if run.exit_code == 0 else EXIT_INVALID)
+
