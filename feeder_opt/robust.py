@@ -343,13 +343,15 @@ def _verify_robust(design: FeederDesign, margin: float, unc: Uncertainty, rng) -
                         f"mu={mu:g}, com={np.round(c, 6).tolist()}: {e}") from None
 
 
-def tune_robustness(design: FeederDesign, uncertainty: Uncertainty | None = None, *, rng=None) -> RobustResult:
+def tune_robustness(design: FeederDesign, uncertainty: Uncertainty | None = None, *, rng=None,
+                    verify: bool = True) -> RobustResult:
     """Maximise the angle margin of ``design`` inside its equivalence class.
 
     Every tuned design is re-checked by :func:`~feeder_opt.search.verify_design`
     at random perturbations of all angles within the margin, at frictions across
     the interval and at centres of mass on the disk; a failure raises
-    :class:`~feeder_opt.errors.VerificationError`.
+    :class:`~feeder_opt.errors.VerificationError`. (``verify=False`` skips that
+    re-check, for candidates compared before the winner is checked.)
 
     Raises
     ------
@@ -380,7 +382,8 @@ def tune_robustness(design: FeederDesign, uncertainty: Uncertainty | None = None
     tuned = design_from_fences(design.part, design.model, signed, states=design.states,
                                expanded=design.expanded, seconds=design.seconds, search=design.search)
     tuned = _with_margins(tuned, t)
-    _verify_robust(tuned, t, unc, rng)
+    if verify:
+        _verify_robust(tuned, t, unc, rng)
     info["wall_time"] = time.perf_counter() - t0
     return RobustResult("optimal", tuned, t, grid_t, tuple(per), solver=solver, solver_stats=info,
                         uncertainty=unc, message=f"every fence may be off by {t:.3f} degrees at once",
@@ -405,7 +408,9 @@ def most_robust_feeder(part, model, uncertainty: Uncertainty | None = None, *, c
     designs, capped = shortest_feeders(part, model, cap=cap)
     if not designs[0].feasible:
         return tune_robustness(designs[0], uncertainty), 0, False
-    results = [tune_robustness(d, uncertainty) for d in designs]
+    results = [tune_robustness(d, uncertainty, verify=False) for d in designs]
     ok = [r for r in results if r.status == "optimal"]
     best = max(ok, key=lambda r: r.margin_deg) if ok else results[0]
+    if best.status == "optimal":  # the winner is re-checked at perturbations, as every tuned design
+        _verify_robust(best.design, best.margin_deg, best.uncertainty, np.random.default_rng(0))
     return best, len(designs), capped

@@ -439,13 +439,7 @@ def test_tumbling_reason():
     assert not d.feasible and "tumbles on left and right" in d.reason
 
 
-JAM_BUG = pytest.mark.xfail(
-    strict=True, raises=TypeError,
-    reason="Transitions: with no grid angle left, band's clean table is an empty float array and "
-           "any_unclean's ~ raises TypeError instead of the 'every fence angle jams' reason")
-
-
-@pytest.mark.parametrize("exit", [pytest.param("band", marks=JAM_BUG), "belt", "fence"])
+@pytest.mark.parametrize("exit", ["band", "belt", "fence"])
 def test_every_angle_jams_reason(exit):
     """atan(1) = 45 degrees: every grid angle in 20..45 jams, so there is no fence at all."""
     rect = _part(RECT)

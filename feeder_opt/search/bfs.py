@@ -41,7 +41,12 @@ def _bits(mask: int) -> list[int]:
 
 
 class Search:
-    """One run of the search; nodes are kept in flat lists (``parents`` per node)."""
+    """One run of the search; nodes are kept in flat lists (``parents`` per node).
+
+    Arc mode keeps, per fence angle, a Boolean table ``dominated[lo, w]`` of every
+    arc that contains an arc already reached, so rule 2 is one lookup for all
+    children of a node at once.
+    """
 
     def __init__(self, T: Transitions, *, collect_all: bool = False):
         self.T, self.model = T, T.model
@@ -56,40 +61,43 @@ class Search:
         self.parents: list[list[int]] = []
         self.goals: list[int] = []
         self.expanded = 0
-        self._minw = {}  # arc mode: gi -> min width per start class
+        kmax = max([s.K for s in T.sides.values()] + [1])
+        # arc mode: dominated[gi, lo, w] for arcs of angle gi's side (K' <= kmax)
+        self._dom = np.zeros((len(T.angles), kmax, kmax), dtype=bool) if not self.explicit else None
+        self._snapshot = self._dom
         self._sets = {}  # set mode: gi -> list of (depth, mask)
         self._same = {}  # collect mode: exact duplicates at the current depth
         self._clock = time.perf_counter()
 
     # ------------------------------------------------------------------ state store
-    def _width_store(self, gi: int) -> np.ndarray:
-        a = self._minw.get(gi)
-        if a is None:
-            K = self.T.side_of(gi).K
-            a = self._minw[gi] = np.full(K, 1 << 30, dtype=np.int64)
-        return a
+    def _mark(self, gi: int, lo: int, w: int) -> None:
+        """Mark every arc of angle ``gi`` that contains ``[lo, lo + w]`` as dominated."""
+        K = self.T.side_of(gi).K
+        W = np.arange(w, K)[:, None]  # widths of containing arcs
+        back = np.arange(K)[None, :]  # how far their start lies below lo
+        ok = back <= W - w
+        ww, bb = np.broadcast_arrays(W, back)
+        self._dom[gi, (lo - bb[ok]) % K, ww[ok]] = True
 
-    def _dominated(self, gi: int, lo: int, w: int, mask: int, depth: int) -> bool:
-        if self.explicit:
-            for d, a in self._sets.get(gi, ()):
-                if (d < depth or not self.collect_all) and a & ~mask == 0:
-                    return True
-            return False
-        store = self._snapshot.get(gi) if self.collect_all else self._minw.get(gi)
-        if store is None:
-            return False
-        K = len(store)
-        delta = np.arange(w + 1)
-        return bool((store[(lo + delta) % K] <= w - delta).any())
+    def _dominated_set(self, gi: int, mask: int, depth: int) -> bool:
+        for d, a in self._sets.get(gi, ()):
+            if (d < depth or not self.collect_all) and a & ~mask == 0:
+                return True
+        return False
 
-    def _add(self, gi: int, lo: int, w: int, mask: int, depth: int, parent: int | None) -> None:
+    def _add(self, gi: int, lo: int, w: int, mask: int, depth: int, parent: int | None,
+             checked: bool = False) -> None:
+        """Keep a new state unless rule 2 drops it (``checked``: arc dominance already tested)."""
         key = (gi, lo, w, mask)
         if self.collect_all and key in self._same:
             n = self._same[key]
             if parent is not None and parent not in self.parents[n]:
                 self.parents[n].append(parent)
             return
-        if self._dominated(gi, lo, w, mask, depth):
+        if self.explicit:
+            if self._dominated_set(gi, mask, depth):
+                return
+        elif not checked and self._snapshot[gi, lo, w]:
             return
         n = len(self.gi)
         self.gi.append(gi)
@@ -103,8 +111,7 @@ class Search:
         if self.explicit:
             self._sets.setdefault(gi, []).append((depth, mask))
         else:
-            st = self._width_store(gi)
-            st[lo] = min(st[lo], w)
+            self._mark(gi, lo, w)
         if self._is_goal(n):
             self.goals.append(n)
 
@@ -115,8 +122,8 @@ class Search:
         return self.w[n] == 0
 
     # ------------------------------------------------------------------ expansion
-    def _children(self, n: int):
-        """Yield ``(child_gi, lo, w, mask)`` of node ``n``, Peshkin's rule 1 applied."""
+    def _expand(self, n: int, depth: int) -> None:
+        """Add the children of node ``n`` (rules 1 and 2 applied)."""
         gi = self.gi[n]
         here = self.T.side_of(gi)
         there = self.T.sides[-here.sigma]
@@ -124,7 +131,8 @@ class Search:
             return
         base = self.T.offset[there.sigma]
         if self.explicit:
-            yield from self._children_sets(n, gi, here, there, base)
+            for child in self._children_sets(n, gi, here, there, base):
+                self._add(*child, depth, n)
             return
         f_lo, f_hi = self.T.table(gi)
         K, Kn = here.K, there.K
@@ -132,19 +140,20 @@ class Search:
         c_lo = f_lo[:, lo % K] + (lo // K) * Kn
         c_hi = f_hi[:, hi % K] + (hi // K) * Kn
         width = c_hi - c_lo
-        seen = set()
-        for j in np.flatnonzero(width < Kn):
-            cl, cw = int(c_lo[j] % Kn), int(width[j])
-            if self.rule1:
-                if (cl, cw) in seen:
-                    continue
-                seen.add((cl, cw))
-            yield base + int(j), cl, cw, 0
+        j = np.flatnonzero(width < Kn)
+        cl, cw = c_lo[j] % Kn, width[j]
+        if self.rule1 and len(j) > 1:  # equal child arcs: keep the steepest (first) fence
+            _, first = np.unique(cl * (Kn + 1) + cw, return_index=True)
+            first.sort()
+            j, cl, cw = j[first], cl[first], cw[first]
+        cgi = base + j
+        fresh = ~self._snapshot[cgi, cl, cw]
+        for g, a, b in zip(cgi[fresh].tolist(), cl[fresh].tolist(), cw[fresh].tolist()):
+            self._add(g, a, b, 0, depth, n, checked=True)  # one child per angle: no clash
 
     def _children_sets(self, n, gi, here, there, base):
         mask = self.mask[n]
-        clean_bits = sum(1 << k for k in np.flatnonzero(self.T.clean(gi)))
-        if mask & ~clean_bits:
+        if mask & ~self.T.clean_bits(gi):
             return  # an unclean member may leave in any orientation: dead end
         table = self.T.masks(gi)
         ks = _bits(mask)
@@ -165,7 +174,6 @@ class Search:
     # ------------------------------------------------------------------ the run
     def run(self) -> None:
         T, limit = self.T, self.model.time_limit
-        self._snapshot = {}
         for gi in range(len(T.angles)):
             side = T.side_of(gi)
             K = side.K
@@ -180,8 +188,9 @@ class Search:
         depth = 1
         tick = count()
         while frontier and not self.goals and depth < self.model.max_fences:
-            self._snapshot = {g: a.copy() for g, a in self._minw.items()} if self.collect_all else {}
-            self._same = {}
+            if self.collect_all:
+                self._snapshot = self._dom.copy() if self._dom is not None else None
+                self._same = {}
             nxt_start = len(self.gi)
             for n in frontier:
                 if limit is not None and next(tick) % 64 == 0 and time.perf_counter() - self._clock > limit:
@@ -189,10 +198,9 @@ class Search:
                         f"{T.part.label}: search stopped at the time limit ({limit:g} s) while "
                         f"exploring {depth + 1}-fence feeders; none with {depth} or fewer fences")
                 self.expanded += 1
-                for child in self._children(n):
-                    self._add(*child[:3], child[3], depth + 1, n)
-                    if self.goals and not self.collect_all:
-                        return
+                self._expand(n, depth + 1)
+                if self.goals and not self.collect_all:
+                    return
             frontier = list(range(nxt_start, len(self.gi)))
             depth += 1
 

@@ -190,12 +190,12 @@ def shortest_feeders(part: Part, model: FeederModel | None = None, *, cap: int =
     stats = dict(states=len(S.gi), expanded=S.expanded, seconds=S.seconds, search=S)
     for g in S.goals:
         for p in S.all_paths(g, 4 * cap):
-            d = design_from_fences(part, model, [float(T.angles[S.gi[n]]) for n in p], **stats)
-            key = (d.fences[0].side, d.edge_sets)  # the class sequence
-            if key in seen:
+            fences = [float(T.angles[S.gi[n]]) for n in p]
+            key = (fences[0] > 0, tuple(map(tuple, edge_sets(part, model.friction, model.exit, fences))))
+            if key in seen:  # the same class sequence: one representative is enough
                 continue
             if len(designs) == cap:
                 return designs, True
             seen.add(key)
-            designs.append(d)
+            designs.append(design_from_fences(part, model, fences, **stats))
     return designs, False

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry.polygon import Part
-from ..mechanics.exits import clean_exit, next_contact_arc
+from ..constants import tol
+from ..mechanics.exits import clean_threshold, next_contact_arc
 from ..mechanics.push import PushFunction, push_function
 from .model import FeederModel
 
@@ -31,9 +32,8 @@ class Side:
     angles: np.ndarray  # signed, steepest first
     clean: np.ndarray  # (n_angles, K') bool: exit of class k clean at that angle
 
-    @property
-    def K(self) -> int:
-        return self.pf.n_classes
+    def __post_init__(self):
+        self.K = self.pf.n_classes  # classes of stable edges up to symmetry
 
     @property
     def usable(self) -> bool:
@@ -55,8 +55,9 @@ class Transitions:
             pf = push_function(part, sigma, model.friction)
             ang = sigma * mags if pf.n_stable else np.array([], dtype=float)
             K = pf.n_classes
-            if K and model.exit == "band":
-                clean = np.array([clean_exit(part, pf, g)[:K] for g in ang]).reshape(len(ang), K)
+            if K and model.exit == "band":  # clean iff |gamma| >= 90 - exterior angle at the trailing vertex
+                need = clean_threshold(part, pf)[:K]
+                clean = np.abs(ang)[:, None] >= need[None, :] - tol.angle_deg
             else:
                 clean = np.ones((len(ang), K), dtype=bool)
             self.sides[sigma] = Side(sigma, pf, ang, clean)
@@ -66,6 +67,7 @@ class Transitions:
         self.offset = {1: 0, -1: len(left.angles)}
         self._tables: dict = {}
         self._masks: dict = {}
+        self._clean_bits: dict = {}
 
     def side_of(self, gi: int) -> Side:
         return self.sides[int(self.sigma[gi])]
@@ -77,6 +79,13 @@ class Transitions:
     def clean(self, gi: int) -> np.ndarray:
         """Clean-exit flags of the classes of angle ``gi``'s side at that angle."""
         return self.side_of(gi).clean[self.local(gi)]
+
+    def clean_bits(self, gi: int) -> int:
+        """:meth:`clean` as a bitmask over classes."""
+        b = self._clean_bits.get(gi)
+        if b is None:
+            b = self._clean_bits[gi] = sum(1 << int(k) for k in np.flatnonzero(self.clean(gi)))
+        return b
 
     @property
     def any_unclean(self) -> bool:
@@ -106,20 +115,25 @@ class Transitions:
         return np.asarray(f_lo, dtype=np.int64), np.asarray(f_hi, dtype=np.int64)
 
     def masks(self, gi: int):
-        """Image bitmasks (object array ``(n_next, K')`` of int) over next-side classes."""
+        """Image bitmasks ``(n_next, K')`` over next-side classes (int64, or Python ints past 62 classes)."""
         m = self._masks.get(gi)
         if m is None:
-            f_lo, f_hi = self.table(gi)
-            Kn = self.sides[-int(self.sigma[gi])].K
-            full = (1 << Kn) - 1
-            out = np.empty(f_lo.shape, dtype=object)
-            for idx in np.ndindex(f_lo.shape):
-                w = int(f_hi[idx] - f_lo[idx])
-                if w >= Kn - 1:
-                    out[idx] = full
-                else:
-                    r = int(f_lo[idx]) % Kn
-                    run = (1 << (w + 1)) - 1
-                    out[idx] = ((run << r) | (run >> (Kn - r))) & full
-            m = self._masks[gi] = out
+            m = self._masks[gi] = self._build_masks(*self.table(gi), self.sides[-int(self.sigma[gi])].K)
         return m
+
+    @staticmethod
+    def _build_masks(f_lo, f_hi, Kn: int):
+        w = f_hi - f_lo
+        r = f_lo % Kn
+        if Kn <= 62:  # vectorised: a run of w+1 bits rotated by r
+            full = np.int64((1 << Kn) - 1)
+            run = (np.left_shift(np.int64(1), np.minimum(w + 1, Kn)) - 1).astype(np.int64)
+            out = (np.left_shift(run, r) | np.right_shift(run, Kn - r)) & full
+            return np.where(w >= Kn - 1, full, out)
+        full = (1 << Kn) - 1
+        out = np.empty(f_lo.shape, dtype=object)
+        for idx in np.ndindex(f_lo.shape):
+            wi, ri = int(w[idx]), int(r[idx])
+            run = (1 << (wi + 1)) - 1
+            out[idx] = full if wi >= Kn - 1 else ((run << ri) | (run >> (Kn - ri))) & full
+        return out
