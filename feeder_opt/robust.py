@@ -1,8 +1,11 @@
 """Robust fence angles: certified margins inside a design's equivalence class.
 
 The equivalence class of a design is the set of magnitude vectors
-``x = (|gamma_1|, ..., |gamma_k|)`` (sides fixed) that give the same edge sets
-at every fence. It is a polytope ``A x <= b``: for every edge ``e`` in ``S_i``,
+``x = (|gamma_1|, ..., |gamma_k|)`` (sides fixed) that give the same code sets
+at every fence (each edge of ``S_i`` reaches the same basins). It is a polytope
+``A x <= b`` (a *cell*; the angles giving the same edge sets form a union of
+such cells, and :func:`most_robust_feeder` tunes every cell it enumerates):
+for every edge ``e`` in ``S_i``,
 each end of the contact-normal arc it reaches at fence ``i+1``
 
 * ``band``:  ``nu_F = eta_e + sigma_i (x_i + x_{i+1})`` and ``nu_B = eta_e + sigma_i (90 + x_{i+1})``,
@@ -35,6 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .constants import tol
 from .errors import SolverError, VerificationError
 from .geometry.angles import wrap180
 from .geometry.polygon import make_part
@@ -43,7 +47,7 @@ from .mechanics.push import friction_angle, push_function
 from .search.design import FeederDesign, Fence, design_from_fences, shortest_feeders
 from .search.verify import edge_sets, verify_design
 
-__all__ = ["Uncertainty", "RobustResult", "class_polytope", "tune_robustness", "most_robust_feeder"]
+__all__ = ["Uncertainty", "RobustResult", "cell_key", "class_polytope", "tune_robustness", "most_robust_feeder"]
 
 
 @dataclass(frozen=True)
@@ -78,6 +82,8 @@ class Uncertainty:
                 raise ValueError(f"friction range must satisfy 0 <= lo <= hi, got {lo}:{hi}")
         if not (self.com_radius >= 0 and math.isfinite(self.com_radius)):
             raise ValueError(f"com radius must be >= 0, got {self.com_radius!r}")
+        if not (math.isfinite(self.weight) and self.weight > 0):
+            raise ValueError(f"preference weight must be a finite number > 0, got {self.weight!r}")
         if self.preference not in ("margin", "near", "steep"):
             raise ValueError(f"'{self.preference}' is not a valid preference, must be one of margin, near, steep")
 
@@ -115,7 +121,9 @@ class RobustResult:
     grid_margin_deg : float or None
         The same for the untuned angles (negative: fails under the uncertainty).
     tolerances_deg : tuple of float
-        Per fence, its own largest error with the others exact.
+        Per fence, its own largest error with the others exact, within the
+        design's cell (sound, and conservative where the edge sets would
+        survive crossing into a neighbouring cell).
     message : str
     solver : str
     solver_stats : dict
@@ -159,14 +167,16 @@ def _spreads(part, side: int, mu: float, unc: Uncertainty):
 def _stability_flip(part, side: int, mu: float, unc: Uncertainty) -> str:
     pf = push_function(part, side, mu)
     a, down, up = _spreads(part, side, mu, unc)
-    spread = np.maximum(down, up)
-    # d_plus[j] involves psi_j, d_minus[j] involves psi_{j+1}
-    for name, d, av in (("d_plus", pf.d_plus, a), ("d_minus", pf.d_minus, np.roll(a, -1))):
-        bad = np.flatnonzero(np.abs(d) <= av + spread + 1e-9)
+    # sigma*phi moves in [-down, +up]: d_plus = eta + sigma*phi - psi_j rises with it,
+    # d_minus = psi_{j+1} - eta - sigma*phi falls; psi moves by +-a either way
+    for name, d, av, dec, inc in (("d_plus", pf.d_plus, a, down, up),
+                                  ("d_minus", pf.d_minus, np.roll(a, -1), up, down)):
+        lo, hi = d - av - dec, d + av + inc
+        bad = np.flatnonzero((lo <= tol.angle_deg) & (hi >= -tol.angle_deg))
         if len(bad):
             j = int(bad[0])
             return (f"hull edge {j} of {'left' if side > 0 else 'right'} fences changes stability "
-                    f"inside the uncertainty ({name} = {d[j]:.4g} deg, may move {av[j] + spread:.4g})")
+                    f"inside the uncertainty ({name} = {d[j]:.4g} deg, ranges over [{lo[j]:.4g}, {hi[j]:.4g}])")
     return ""
 
 
@@ -188,8 +198,44 @@ def _basin_bounds(part, pf, L: int, unc: Uncertainty):
     return pf.lower_lifted(L) + a[v_lo] + down, pf.upper_lifted(L) - a[v_hi] - up
 
 
+def _ends(part, model, fences, sets, pfs):
+    """Every arc end a design keeps: ``(i, hull_edge, tag, coef, const, L)``.
+
+    The contact normal is ``const + sum(coef[j] * x_j)``; ``L`` is the lifted
+    basin of the next side it lies in (the lower end keeps its lowest basin).
+    """
+    sig = [1 if g > 0 else -1 for g in fences]
+    out = []
+    for i in range(len(fences) - 1):
+        pf, pf_next, s = pfs[sig[i]], pfs[sig[i + 1]], sig[i]
+        for e in sets[i]:
+            eta = float(pf.eta[e])
+            ends = []
+            if model.exit in ("band", "fence"):  # nu_F = eta + s (x_i + x_{i+1})
+                ends.append(({i: s, i + 1: s}, eta, "F"))
+            if model.exit in ("band", "belt"):  # nu_B = eta + s (90 + x_{i+1})
+                ends.append(({i + 1: s}, eta + s * 90.0, "B"))
+            for coef, const, tag in ends:
+                nu = const + sum(c * fences[j] * sig[j] for j, c in coef.items())
+                lo_idx, hi_idx = pf_next.index(nu)
+                L = int(lo_idx) if (tag == "F") == (s > 0) else int(hi_idx)
+                out.append((i, int(pf.edges[e]), tag, coef, const, L))
+    return out
+
+
+def cell_key(part, model, fences) -> tuple:
+    """What identifies a design's cell: the side of fence 1 and the basin of every arc end.
+
+    Designs with the same edge sets may lie in different cells (an edge's image
+    reached through other basins); each cell is one polytope of :func:`class_polytope`.
+    """
+    sets = edge_sets(part, model.friction, model.exit, fences)
+    pfs = {s: push_function(part, s, model.friction) for s in (1, -1)}
+    return (fences[0] > 0,) + tuple((i, e, tag, L) for i, e, tag, _, _, L in _ends(part, model, fences, sets, pfs))
+
+
 def class_polytope(design: FeederDesign, unc: Uncertainty | None = None) -> ClassPolytope:
-    """The design's equivalence class as ``A x <= b`` (see the module docstring)."""
+    """The design's cell (same code sets at every fence) as ``A x <= b``; see the module docstring."""
     unc = unc or Uncertainty()
     part, model = design.part, design.model
     mu = model.friction
@@ -216,26 +262,17 @@ def class_polytope(design: FeederDesign, unc: Uncertainty | None = None) -> Clas
         add({i: 1.0}, 90.0 - 1e-6, f"fence {i + 1} below 90 degrees")
     sets = edge_sets(part, mu, model.exit, fences)
     pfs = {s: push_function(part, s, mu) for s in (1, -1)}
-    for i in range(k - 1):
-        pf, pf_next, s = pfs[sig[i]], pfs[sig[i + 1]], sig[i]
-        ext = trailing_exterior(part, s)
-        for e in sets[i]:
-            eta = float(pf.eta[e])
-            if model.exit == "band":
+    if model.exit == "band":
+        for i in range(k - 1):
+            pf, ext = pfs[sig[i]], trailing_exterior(part, sig[i])
+            for e in sets[i]:
                 add({i: -1.0}, -(90.0 - float(ext[pf.edges[e]])), f"fence {i + 1}: edge {pf.edges[e]} exits cleanly")
-            ends = []
-            if model.exit in ("band", "fence"):  # nu_F = eta + s (x_i + x_{i+1})
-                ends.append(({i: s, i + 1: s}, eta, "F"))
-            if model.exit in ("band", "belt"):  # nu_B = eta + s (90 + x_{i+1})
-                ends.append(({i + 1: s}, eta + s * 90.0, "B"))
-            for coef, const, tag in ends:
-                nu = const + sum(c * fences[j] * sig[j] for j, c in coef.items())
-                lo_idx, hi_idx = pf_next.index(nu)
-                L = int(lo_idx) if (tag == "F") == (s > 0) else int(hi_idx)  # lower end keeps its lowest basin
-                lower, upper = _basin_bounds(part, pf_next, L, unc)
-                tag_name = f"fence {i + 1}->{i + 2}: edge {pf.edges[e]} end {tag} in basin of edge {pf_next.edges[L % pf_next.n_stable]}"
-                add({j: c for j, c in coef.items()}, upper - const, tag_name + " (upper)")
-                add({j: -c for j, c in coef.items()}, const - lower, tag_name + " (lower)")
+    for i, e, tag, coef, const, L in _ends(part, model, fences, sets, pfs):
+        pf_next = pfs[sig[i + 1]]
+        lower, upper = _basin_bounds(part, pf_next, L, unc)
+        name = f"fence {i + 1}->{i + 2}: edge {e} end {tag} in basin of edge {pf_next.edges[L % pf_next.n_stable]}"
+        add(dict(coef), upper - const, name + " (upper)")
+        add({j: -c for j, c in coef.items()}, const - lower, name + " (lower)")
     return ClassPolytope(A=np.array(rows), b=np.array(rhs), names=tuple(names), sides=tuple(sig),
                          robust=np.array(robust), not_robust="; ".join(f for f in flips if f))
 
@@ -397,7 +434,7 @@ def _with_margins(design: FeederDesign, t: float) -> FeederDesign:
 
 
 def most_robust_feeder(part, model, uncertainty: Uncertainty | None = None, *, cap: int = 50):
-    """Among all shortest designs (distinct class sequences, at most ``cap``), the most robust.
+    """Among all shortest designs (one per distinct cell, at most ``cap``), the most robust.
 
     Returns
     -------
@@ -405,7 +442,7 @@ def most_robust_feeder(part, model, uncertainty: Uncertainty | None = None, *, c
     n_designs : int
     capped : bool
     """
-    designs, capped = shortest_feeders(part, model, cap=cap)
+    designs, capped = shortest_feeders(part, model, cap=cap, key=lambda f: cell_key(part, model, f))
     if not designs[0].feasible:
         return tune_robustness(designs[0], uncertainty), 0, False
     results = [tune_robustness(d, uncertainty, verify=False) for d in designs]

@@ -172,8 +172,11 @@ def shortest_feeder(part: Part, model: FeederModel | None = None) -> FeederDesig
     return d
 
 
-def shortest_feeders(part: Part, model: FeederModel | None = None, *, cap: int = 200):
+def shortest_feeders(part: Part, model: FeederModel | None = None, *, cap: int = 200, key=None):
     """All shortest designs with distinct class sequences (edge sets per fence), at most ``cap``.
+
+    ``key(fences)`` may say instead which designs count as the same (robustness
+    tuning keys by cell, :func:`feeder_opt.robust.cell_key`).
 
     Returns
     -------
@@ -191,11 +194,12 @@ def shortest_feeders(part: Part, model: FeederModel | None = None, *, cap: int =
     for g in S.goals:
         for p in S.all_paths(g, 4 * cap):
             fences = [float(T.angles[S.gi[n]]) for n in p]
-            key = (fences[0] > 0, tuple(map(tuple, edge_sets(part, model.friction, model.exit, fences))))
-            if key in seen:  # the same class sequence: one representative is enough
+            k = key(fences) if key else (fences[0] > 0, tuple(map(tuple, edge_sets(part, model.friction,
+                                                                                  model.exit, fences))))
+            if k in seen:  # the same class sequence: one representative is enough
                 continue
             if len(designs) == cap:
                 return designs, True
-            seen.add(key)
+            seen.add(k)
             designs.append(design_from_fences(part, model, fences, **stats))
     return designs, False

@@ -68,6 +68,11 @@ def edge_sets(part: Part, mu: float, exit: str, fences) -> list[list[int]]:
     return out
 
 
+def _edges_hit(lo, hi, K: int) -> set[int]:
+    """Basin indices (mod K) of every sample's resting edge(s)."""
+    return set(np.unique(np.concatenate([lo, hi]) % K).tolist())
+
+
 def _sample_arc(pf_next, lo: float, hi: float, n: int) -> np.ndarray:
     """Dense samples of the closed arc [lo, hi], with both sides of every breakpoint in it."""
     pts = [np.linspace(lo, hi, n)]
@@ -102,7 +107,7 @@ def verify_design(part: Part, mu: float, exit: str, fences, *, n_samples: int = 
     # every initial orientation: a dense grid plus both sides of every breakpoint
     nu = _sample_arc(pf, pf.bp[0], pf.bp[0] + 360.0, n_samples)
     lo, hi = pf.index(nu)
-    current = {int(x) % pf.n_stable for x in np.concatenate([lo, hi])}
+    current = _edges_hit(lo, hi, pf.n_stable)
     for g, g_next in zip(fences, fences[1:]):
         pf_next = pfs[1 if g_next > 0 else -1]
         if pf_next.tumbles:
@@ -116,7 +121,7 @@ def verify_design(part: Part, mu: float, exit: str, fences, *, n_samples: int = 
             a, b = next_contact_arc(pf.eta_lifted(e), g, g_next, exit)
             samples.append(_sample_arc(pf_next, float(a), float(b), band_samples))
         lo, hi = pf_next.index(np.concatenate(samples))
-        current = {int(x) % pf_next.n_stable for x in np.concatenate([lo, hi])}
+        current = _edges_hit(lo, hi, pf_next.n_stable)
         pf = pf_next
     classes = classes_of(pf, current)
     if period is not None:
