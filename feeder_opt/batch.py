@@ -29,14 +29,12 @@ from __future__ import annotations
 
 import contextlib
 import csv
-import functools
 import io
 import json
 import multiprocessing
 import os
 import signal
 import sys
-import tempfile
 import time
 from collections import Counter, deque
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -46,7 +44,7 @@ from dataclasses import dataclass, field
 from .errors import FeederError, ModelFormatError
 from .geometry.polygon import Part
 from .io.design_json import DESIGN_SCHEMA, design_to_json
-from .io.jsonout import OutputError
+from .io.jsonout import OutputError, write_text_atomic
 from .io.parts import SUPPORTED_SUFFIXES, read_part
 from .mechanics.exits import EXIT_MODELS
 from .search.design import shortest_feeder
@@ -502,33 +500,6 @@ def _read_existing(path: str, fmt: str, model: FeederModel) -> dict:
     return (_read_jsonl if fmt == "jsonl" else _read_csv)(path, text, model_of)
 
 
-def _write_atomic(path: str, text: str) -> None:
-    """Write a temporary file beside ``path`` and rename it over ``path``."""
-    tmp = None
-    try:
-        fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(path)),
-                                   prefix=f".{os.path.basename(path)}.", suffix=".tmp")
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; an output file is the usual 0666 & ~umask
-        os.replace(tmp, path)
-        tmp = None
-    except OSError as e:
-        raise OutputError(f"{path}: cannot write ({e.strerror or e})") from None
-    finally:
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
-
-
-@functools.cache
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
 # ----------------------------------------------------------------------------- the batch
 @dataclass
 class BatchRun:
@@ -576,7 +547,7 @@ class _Output:
             return
         t0 = time.monotonic()
         head = ",".join(CSV_COLUMNS) + "\n" if self.fmt == "csv" else ""
-        _write_atomic(self.out, head + "".join(self.entries[k].line for k in self.keys if k in self.entries))
+        write_text_atomic(self.out, head + "".join(self.entries[k].line for k in self.keys if k in self.entries))
         self.last = time.monotonic()
         self.cost = self.last - t0
 

@@ -155,7 +155,8 @@ def test_stdout_gets_jsonl_and_stderr_the_summary(tmp_path):
 def test_explicit_file_of_another_suffix_is_an_error_record(catalogue, tmp_path):
     result = invoke(catalogue / "bad/notes.txt", MODELS / "square.json", "--out", tmp_path / "o.jsonl")
     assert result.exit_code == 1
-    notes, square = jsonl(tmp_path / "o.jsonl")
+    records = jsonl(tmp_path / "o.jsonl")  # sorted by path: which comes first depends on where we run
+    notes, square = sorted(records, key=lambda r: r["status"] != "error")
     assert notes["status"] == "error" and "unsupported part format '.txt'" in notes["error"]
     assert square["status"] == "ok"
 

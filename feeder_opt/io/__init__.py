@@ -1,5 +1,5 @@
 """Reading parts and writing designs."""
 
-from .parts import part_from_dict, part_to_dict, read_part
+from .parts import part_from_dict, read_part
 
-__all__ = ["read_part", "part_from_dict", "part_to_dict"]
+__all__ = ["read_part", "part_from_dict"]

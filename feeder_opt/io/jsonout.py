@@ -179,12 +179,25 @@ def write_json_atomic(path_or_dash, obj) -> None:
         sys.stdout.write(text)
         sys.stdout.flush()
         return
+    write_text_atomic(target, text)
+
+
+def write_text_atomic(target: str, text: str) -> None:
+    """Write ``text`` to a temporary file beside ``target``, then rename it over ``target``.
+
+    Keeps an existing file's permissions (a new file gets ``0o666 & ~umask``).
+
+    Raises
+    ------
+    OutputError
+        The file cannot be written (names the file and the reason).
+    """
     directory = os.path.dirname(os.path.abspath(target))
     tmp = None
     try:
         fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{os.path.basename(target)}.", suffix=".tmp")
         os.chmod(tmp, _file_mode(target))
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
             fh.write(text)
             fh.flush()
             os.fsync(fh.fileno())

@@ -21,7 +21,7 @@ from numbers import Real
 from ..errors import ModelFormatError
 from ..geometry.polygon import Part, make_part
 
-__all__ = ["read_part", "part_from_dict", "part_to_dict", "SUPPORTED_SUFFIXES"]
+__all__ = ["read_part", "part_from_dict", "SUPPORTED_SUFFIXES"]
 
 SUPPORTED_SUFFIXES = (".json",)
 
@@ -106,19 +106,3 @@ def read_part(path) -> Part:
     except RecursionError:
         raise ModelFormatError(f"{label}: not valid JSON (nested too deeply)") from None
     return part_from_dict(data, source=label)
-
-
-def part_to_dict(part: Part) -> dict:
-    """The part as CONTRACTS.md's design JSON ``part`` object (without analysis fields)."""
-    return {
-        "name": part.name,
-        "source": part.source,
-        "units": part.units,
-        "n_vertices": int(len(part.vertices)),
-        "n_hull_vertices": int(len(part.hull)),
-        "com": [float(x) for x in part.com],
-        "symmetry": int(part.symmetry),
-        "part_symmetry": int(part.part_symmetry),
-    }
-
-
