@@ -54,7 +54,7 @@ def robust_options():
                      show_default=True, help="With --robust: maximise the margin (LP), or trade it against "
                      "staying near the grid angles or steeper fences (QP, OSQP)."),
         click.option("--cap", "cap", type=click.IntRange(min=1), default=50, show_default=True,
-                     help="With --robust: tune at most this many distinct shortest designs."),
+                     help="With --robust: tune at most this many shortest designs (one per cell)."),
     )
 
 
@@ -119,6 +119,9 @@ def render_design(design, console: Console, robust=None, n_designs=None, capped=
     console.print(f"final: rests on hull edge {design.final_edge} (normal {design.final_eta:.3f} deg), "
                   f"orientation {design.final_orientation:.3f} deg; leaves the last fence in "
                   f"[{design.exit_band[0]:.3f}, {design.exit_band[1]:.3f}] deg")
+    if design.final_clean_exit is False:
+        console.print("note: the last fence's exit is unclean (MODEL.md section 3): pick the part off the "
+                      "fence before its end, or it may leave in any orientation")
     p = design.part
     if p.part_symmetry < p.symmetry:
         console.print(f"note: the hull is {p.symmetry}-fold symmetric but the part only {p.part_symmetry}-fold: "

@@ -63,6 +63,7 @@ def design_to_json(design, *, robust=None) -> dict:
             "orientation_deg": round_angle(design.final_orientation),
             "exit_band_deg": [round_angle(design.exit_band[0]), round_angle(design.exit_band[1])],
             "hull_edge": int(design.final_edge),
+            "clean_exit": bool(design.final_clean_exit),
         }
     else:
         out["reason"] = design.reason

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 from ..geometry.angles import wrap360
 from ..geometry.polygon import Part
-from ..mechanics.exits import exit_orientations
+from ..mechanics.exits import clean_exit, exit_orientations
 from ..mechanics.push import friction_angle, side_name
 from .bfs import Search
 from .model import FeederModel
@@ -56,6 +56,9 @@ class FeederDesign:
         Its normal (body frame) and the world orientation ``theta_F``, in [0, 360).
     exit_band : tuple of float or None
         Orientations in which it leaves the last fence under the model's exit.
+    final_clean_exit : bool or None
+        Under ``band``: whether that exit is clean (else the part must be picked
+        off the last fence, as Peshkin notes, since it may leave in any orientation).
     states, expanded : int
         Search states kept and expanded.
     seconds : float
@@ -74,6 +77,7 @@ class FeederDesign:
     final_eta: float | None = None
     final_orientation: float | None = None
     exit_band: tuple | None = None
+    final_clean_exit: bool | None = None
     states: int = 0
     expanded: int = 0
     seconds: float = 0.0
@@ -134,11 +138,12 @@ def design_from_fences(part: Part, model: FeederModel, fences, **stats) -> Feede
     last = sets[-1][0]
     eta = float(pf.eta[last])
     lo, hi = exit_orientations(eta, fences[-1], model.exit)
+    clean = bool(clean_exit(part, pf, fences[-1])[last]) if model.exit == "band" else True
     return FeederDesign(
         part=part, model=model, feasible=True, fences=tuple(Fence(g) for g in fences),
         edge_sets=tuple(hull_sets), final_edge=int(pf.edges[last]), final_eta=float(wrap360(eta)),
         final_orientation=float(wrap360(270.0 - fences[-1] - eta)),
-        exit_band=(float(wrap360(lo)), float(wrap360(hi))), **stats,
+        exit_band=(float(wrap360(lo)), float(wrap360(hi))), final_clean_exit=clean, **stats,
     )
 
 
