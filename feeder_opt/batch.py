@@ -44,7 +44,7 @@ from dataclasses import dataclass, field
 from .errors import FeederError, ModelFormatError
 from .geometry.polygon import Part
 from .io.design_json import DESIGN_SCHEMA, design_to_json
-from .io.jsonout import OutputError, write_text_atomic
+from .io.jsonout import write_text_atomic
 from .io.parts import SUPPORTED_SUFFIXES, read_part
 from .mechanics.exits import EXIT_MODELS
 from .search.design import shortest_feeder

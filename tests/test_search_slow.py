@@ -5,22 +5,20 @@ The fast versions (coarse grid, shallow depth) are in ``test_search.py``.
 
 from __future__ import annotations
 
-import math
 import os
 import sys
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from feeder_opt.errors import InvalidPartError
-from feeder_opt.geometry.polygon import make_part
 from feeder_opt.io import read_part
 from feeder_opt.search import FeederModel, shortest_feeder, verify_design
 
 sys.path.insert(0, os.path.dirname(__file__))
 from bruteforce import BruteForce, brute_force_shortest  # noqa: E402
+from strategies import star_polygons  # noqa: E402
 
 pytestmark = pytest.mark.slow
 
@@ -60,26 +58,6 @@ def test_brute_force_agrees_on_bundled_parts_full_grid(path, exit, mu, rng):
     if r.length is not None:
         assert bf.is_feeder(d.angles)
         verify_design(part, mu, exit, list(r.fences))
-
-
-@st.composite
-def star_polygons(draw):
-    """Convex (on an ellipse) or star-shaped (random radii) polygons with 3-12 vertices."""
-    n = draw(st.integers(3, 12))
-    angles = sorted(draw(st.lists(st.floats(0, 360, exclude_max=True, allow_nan=False),
-                                  min_size=n, max_size=n, unique=True)))
-    gaps = [b - a for a, b in zip(angles, angles[1:])] + [angles[0] + 360 - angles[-1]]
-    assume(min(gaps) > 0.5)
-    if draw(st.booleans()):
-        ratio = draw(st.floats(0.3, 1.0))
-        pts = [(math.cos(math.radians(a)), ratio * math.sin(math.radians(a))) for a in angles]
-    else:
-        radii = draw(st.lists(st.floats(0.2, 1.0), min_size=n, max_size=n))
-        pts = [(r * math.cos(math.radians(a)), r * math.sin(math.radians(a))) for a, r in zip(angles, radii)]
-    try:
-        return make_part(pts, name="random")
-    except InvalidPartError:
-        assume(False)
 
 
 @settings(max_examples=300, deadline=None, derandomize=True, database=None,

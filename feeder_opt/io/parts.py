@@ -14,7 +14,6 @@ feeder_opt.errors.ModelFormatError: x.json: 'vertices' must be a list of [x, y] 
 from __future__ import annotations
 
 import json
-import math
 import os
 from numbers import Real
 

@@ -26,7 +26,7 @@ def _classes(S, n) -> list[int]:
 def _code_sets(S, parent: int, child: int) -> dict[int, list[int]]:
     T = S.T
     gi = S.gi[parent]
-    here, there = T.side_of(gi), T.sides[-T.side_of(gi).sigma]
+    there = T.sides[-T.side_of(gi).sigma]
     j = T.local(S.gi[child])
     f_lo, f_hi = T.table(gi)
     out = {}
