@@ -17,7 +17,9 @@ import pytest
 from click.testing import CliRunner
 from conftest import MODELS, RECTANGLE
 
-from feeder_opt import batch, make_part, read_part
+from feeder_opt import make_part, read_part
+from feeder_opt.batch import jobs as batch_jobs
+from feeder_opt.batch import output as batch_output
 from feeder_opt.batch import BatchRun, design_many, find_part_files, summary_lines
 from feeder_opt.cli import main
 from feeder_opt.geometry.polygon import Part
@@ -172,11 +174,12 @@ def test_time_limit_is_an_error_record_and_the_rest_is_kept(tmp_path):
 
 
 def test_hard_limit_stops_a_part_outside_the_search(monkeypatch):
-    monkeypatch.setattr(batch, "_IN_WORKER", True)  # the alarm is armed in workers only
-    monkeypatch.setattr(batch, "HARD_LIMIT_GRACE", 0.0)
-    monkeypatch.setattr(batch, "read_part", lambda path: time.sleep(5))
+    monkeypatch.setattr(batch_jobs, "_IN_WORKER", True)  # the alarm is armed in workers only
+    monkeypatch.setattr(batch_jobs, "HARD_LIMIT_GRACE", 0.0)
+    monkeypatch.setattr(batch_jobs, "read_part", lambda path: time.sleep(5))
     t0 = time.perf_counter()
-    record = batch._design_job(batch._Job(0, "slow.json", "band"), batch._Settings(FeederModel(time_limit=0.05)))
+    job, settings = batch_jobs._Job(0, "slow.json", "band"), batch_jobs._Settings(FeederModel(time_limit=0.05))
+    record = batch_jobs._design_job(job, settings)
     assert time.perf_counter() - t0 < 2
     assert record["status"] == "error" and record["error"] == "slow.json: stopped at the hard time limit (0.1 s)"
 
@@ -237,8 +240,8 @@ def test_robust_records_carry_the_margin_in_json_and_csv(tmp_path):
     assert rect["robust"]["status"] == "optimal" and rect["robust"]["margin_deg"] > 0
     assert all(f["margin_deg"] == pytest.approx(rect["robust"]["margin_deg"]) for f in rect["fences"])
     verify_design(read_part(MODELS / "rectangle-2x1.json"), 0.3, "belt", [f["angle_deg"] for f in rect["fences"]])
-    assert batch._csv_row(gear)["margin_deg"] == ""  # one run only: a worker imports cvxpy for seconds
-    assert float(batch._csv_row(rect)["margin_deg"]) == rect["robust"]["margin_deg"]
+    assert batch_output._csv_row(gear)["margin_deg"] == ""  # one run only: a worker imports cvxpy for seconds
+    assert float(batch_output._csv_row(rect)["margin_deg"]) == rect["robust"]["margin_deg"]
 
 
 # ----------------------------------------------------------------------------- CSV = JSONL
@@ -350,7 +353,7 @@ def test_an_interrupted_run_writes_every_record_done_so_far(tmp_path):
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):  # no checkpoint was due: the final write keeps the 3
-        batch.run_batch([MODELS], out=str(out), exits="belt", workers=2, checkpoint_seconds=1e9,
+        batch_output.run_batch([MODELS], out=str(out), exits="belt", workers=2, checkpoint_seconds=1e9,
                         on_result=stop_after_3)
     records = jsonl(out)
     assert len(records) == 3 and len({r["part"]["source"] for r in records}) == 3
@@ -453,7 +456,7 @@ def test_importing_the_batch_library_loads_no_cli_or_plotting():
 
 
 def test_summary_counts_statuses_fences_per_exit_and_slowest():
-    E = batch._Entry
+    E = batch_output._Entry
     entries = [E("a.json", "band", "ok", 2, 0.5, ""), E("a.json", "fence", "ok", 4, 2.0, ""),
                E("b.json", "band", "infeasible", None, 0.1, ""), E("c.json", "band", "error", None, None, "")]
     lines = summary_lines(BatchRun(entries, designed=4, seconds=2.0, workers=2, exits=("band", "fence")), slowest=2)

@@ -1,0 +1,160 @@
+"""Batch jobs: one (part, exit model) each, and the record it gives (never an exception)."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import signal
+import time
+from dataclasses import dataclass, field
+
+from ..errors import FeederError
+from ..geometry.polygon import Part
+from ..io.design_json import DESIGN_SCHEMA, design_to_json
+from ..io.parts import read_part
+from ..search.design import shortest_feeder
+from ..search.model import FeederModel
+
+
+STATUSES = ("ok", "infeasible", "error")
+CSV_COLUMNS = ("source", "name", "exit", "status", "n_fences", "angles_deg", "final_orientation_deg",
+               "margin_deg", "seconds", "error", "reason", "friction", "angle_min_deg", "angle_max_deg",
+               "angle_step_deg", "max_fences")
+_MODEL_COLUMNS = CSV_COLUMNS[-5:]
+HARD_LIMIT_FACTOR, HARD_LIMIT_GRACE = 2.0, 10.0  # a worker's own alarm: 2 x time limit + 10 s
+_IN_WORKER = False
+
+
+# ----------------------------------------------------------------------------- jobs and results
+@dataclass(frozen=True)
+class _Settings:
+    model: FeederModel
+    robust: bool = False
+    uncertainty: object = None
+    cap: int = 50
+
+
+@dataclass(frozen=True)
+class _Job:
+    index: int  # position of the part in the input
+    item: object  # a path (str) or a Part
+    exit: str
+
+    @property
+    def source(self) -> str | None:
+        return self.item.source if isinstance(self.item, Part) else self.item
+
+    @property
+    def label(self) -> str:
+        return self.item.label if isinstance(self.item, Part) else self.item
+
+
+@dataclass(frozen=True, eq=False)
+class BatchResult:
+    """One part under one exit model.
+
+    Attributes
+    ----------
+    index : int
+        Position of the part in the input (parts found under a folder count in sorted order).
+    source : str or None
+        The part file (None for a :class:`~feeder_opt.Part` given without one).
+    name, exit, status : str
+        ``status`` is ``ok``, ``infeasible`` or ``error``.
+    error : str or None
+        The one-line message of an error.
+    seconds : float
+        Wall time of the job in its worker (read, design, tune, JSON).
+    record : dict
+        The design JSON plus ``status``, ``error`` (errors only) and ``seconds``.
+    """
+
+    index: int
+    source: str | None
+    name: str
+    exit: str
+    status: str
+    error: str | None
+    seconds: float
+    record: dict = field(repr=False)
+
+    @property
+    def n_fences(self) -> int | None:
+        return self.record.get("n_fences")
+
+
+def _stem(label: str) -> str:
+    return os.path.splitext(os.path.basename(label))[0]
+
+
+def _error_record(job: _Job, model: FeederModel, part, message: str) -> dict:
+    name = part.name if part is not None else _stem(job.label)
+    return {"schema": DESIGN_SCHEMA, "part": {"name": name, "source": job.source}, "model": model.to_json(),
+            "feasible": None, "n_fences": None, "fences": [], "final": None, "status": "error", "error": message}
+
+
+def _design_record(part: Part, model: FeederModel, settings: _Settings) -> dict:
+    """Mirror of ``feeder-opt design``: the shortest feeder, or the most robust of them."""
+    if settings.robust:
+        from ..robust import most_robust_feeder
+
+        best, _, _ = most_robust_feeder(part, model, settings.uncertainty, cap=settings.cap)
+        design, robust = best.design, (best if best.design.feasible else None)
+    else:
+        design, robust = shortest_feeder(part, model), None
+    record = design_to_json(design, robust=robust)
+    record["status"] = "ok" if design.feasible else "infeasible"
+    return record
+
+
+class _HardTimeout(BaseException):
+    """Raised by a worker's alarm (a BaseException, so no ``except Exception`` swallows it)."""
+
+
+@contextlib.contextmanager
+def _hard_limit(limit: float | None):
+    """In a worker process, stop whatever runs after ``2 x limit + 10`` seconds."""
+    if not (_IN_WORKER and limit and hasattr(signal, "setitimer")):
+        yield
+        return
+    seconds = HARD_LIMIT_FACTOR * limit + HARD_LIMIT_GRACE
+
+    def alarm(signum, frame):
+        raise _HardTimeout(seconds)
+
+    previous = signal.signal(signal.SIGALRM, alarm)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def _design_job(job: _Job, settings: _Settings) -> dict:
+    """Run in a worker: one part under one exit model, always a record."""
+    t0 = time.perf_counter()
+    model = settings.model.replace(exit=job.exit)
+    part = None
+    try:
+        with _hard_limit(model.time_limit):
+            part = job.item if isinstance(job.item, Part) else read_part(job.item)
+            record = _design_record(part, model, settings)
+            json.dumps(record, allow_nan=False)  # a record that cannot be written is an error now
+    except _HardTimeout as e:
+        record = _error_record(job, model, part, f"{job.label}: stopped at the hard time limit ({e.args[0]:g} s)")
+    except FeederError as e:
+        record = _error_record(job, model, part, " ".join(str(e).split()))
+    except Exception as e:  # noqa: BLE001 -- the batch boundary: one part's bug must not end the batch
+        record = _error_record(job, model, part, f"{job.label}: internal error ({type(e).__name__}: {e})")
+    record["seconds"] = round(time.perf_counter() - t0, 6)
+    return record
+
+
+def _result(job: _Job, record: dict) -> BatchResult:
+    return BatchResult(index=job.index, source=job.source, name=record["part"]["name"], exit=job.exit,
+                       status=record["status"], error=record.get("error"), seconds=record.get("seconds", 0.0),
+                       record=record)
+
+

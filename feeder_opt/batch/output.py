@@ -1,0 +1,271 @@
+"""Batch output: JSON lines or CSV, atomic checkpoints, --resume, the closing summary."""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import io
+import json
+import os
+import sys
+import time
+from collections import Counter
+from dataclasses import dataclass
+
+from ..errors import ModelFormatError
+from ..io.jsonout import write_text_atomic
+from ..mechanics.exits import EXIT_MODELS
+from ..search.model import FeederModel
+from .jobs import (
+    CSV_COLUMNS,
+    STATUSES,
+    _Job,
+    _MODEL_COLUMNS,
+)
+from .pool import (
+    _execute,
+    _prepare,
+    find_part_files,
+)
+
+
+# ----------------------------------------------------------------------------- output files
+@dataclass(frozen=True)
+class _Entry:
+    """One line of the output file, with what the summary needs."""
+
+    source: str
+    exit: str
+    status: str
+    n_fences: int | None
+    seconds: float | None
+    line: str
+
+
+def _num(x) -> str:
+    return "" if x is None else repr(float(x)) if isinstance(x, float) else str(x)
+
+
+def _csv_row(record: dict) -> dict:
+    part, model = record.get("part") or {}, record.get("model") or {}
+    final, robust = record.get("final") or {}, record.get("robust") or {}
+    row = {"source": part.get("source") or "", "name": part.get("name", ""), "exit": model.get("exit", ""),
+           "status": record["status"], "n_fences": _num(record.get("n_fences")),
+           "angles_deg": ";".join(_num(f["angle_deg"]) for f in record.get("fences") or []),
+           "final_orientation_deg": _num(final.get("orientation_deg")), "margin_deg": _num(robust.get("margin_deg")),
+           "seconds": _num(record.get("seconds")), "error": record.get("error") or "",
+           "reason": record.get("reason") or ""}
+    row.update({c: _num(model.get(c)) for c in _MODEL_COLUMNS})
+    return row
+
+
+def _csv_text(row: dict) -> str:
+    buf = io.StringIO()
+    csv.writer(buf, lineterminator="\n").writerow([row[c] for c in CSV_COLUMNS])
+    return buf.getvalue()
+
+
+def _entry(record: dict, fmt: str) -> _Entry:
+    line = json.dumps(record, allow_nan=False) + "\n" if fmt == "jsonl" else _csv_text(_csv_row(record))
+    return _Entry(os.path.normpath(record["part"]["source"] or record["part"]["name"]), record["model"]["exit"],
+                  record["status"], record.get("n_fences"), record.get("seconds"), line)
+
+
+def _format_of(path: str) -> str:
+    ext = os.path.splitext(path)[1].lower()
+    if ext not in (".jsonl", ".csv"):
+        raise ValueError(f"'{path}' is not a valid batch output, must end in .jsonl or .csv")
+    return ext[1:]
+
+
+def _read_jsonl(path: str, text: str, model_of) -> dict:
+    out = {}
+    for n, line in enumerate(text.splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            rec = json.loads(line)
+            key = (os.path.normpath(rec["part"]["source"] or rec["part"]["name"]), rec["model"]["exit"])
+            ok = rec["status"] in STATUSES
+        except (json.JSONDecodeError, KeyError, TypeError):
+            ok = False
+        if not ok:
+            raise ModelFormatError(f"{path}: line {n} is not a feeder-opt batch record")
+        _check_model(path, n, rec["model"], model_of(key[1]))
+        out[key] = _Entry(key[0], key[1], rec["status"], rec.get("n_fences"), rec.get("seconds"), line + "\n")
+    return out
+
+
+def _read_csv(path: str, text: str, model_of) -> dict:
+    rows = csv.DictReader(io.StringIO(text))
+    if tuple(rows.fieldnames or ()) != CSV_COLUMNS:
+        raise ModelFormatError(f"{path}: not a feeder-opt batch CSV, expected the header {','.join(CSV_COLUMNS)}")
+    out = {}
+    for n, row in enumerate(rows, 2):
+        if row["status"] not in STATUSES or None in row.values():
+            raise ModelFormatError(f"{path}: line {n} is not a feeder-opt batch record")
+        _check_model(path, n, row, {c: _num(v) for c, v in model_of(row["exit"]).items()})
+        key = (os.path.normpath(row["source"] or row["name"]), row["exit"])
+        out[key] = _Entry(key[0], key[1], row["status"], int(row["n_fences"]) if row["n_fences"] else None,
+                          float(row["seconds"]) if row["seconds"] else None, _csv_text(row))
+    return out
+
+
+def _check_model(path: str, n: int, got: dict, want: dict) -> None:
+    for key, value in want.items():
+        if key != "exit" and got.get(key) != value:
+            raise ModelFormatError(f"{path}: line {n} was designed with {key} {got.get(key)}, not {value}; "
+                                   f"run without --resume to start afresh")
+
+
+def _read_existing(path: str, fmt: str, model: FeederModel) -> dict:
+    try:
+        with open(path, encoding="utf-8", newline="") as fh:
+            text = fh.read()
+    except FileNotFoundError:
+        return {}
+    except (OSError, UnicodeDecodeError) as e:
+        raise ModelFormatError(f"{path}: cannot read ({getattr(e, 'strerror', None) or e})") from None
+    model_of = lambda e: model.replace(exit=e).to_json() if e in EXIT_MODELS else {"exit": None}  # noqa: E731
+    return (_read_jsonl if fmt == "jsonl" else _read_csv)(path, text, model_of)
+
+
+# ----------------------------------------------------------------------------- the batch
+@dataclass
+class BatchRun:
+    """What :func:`run_batch` did: the final records in file order and counts."""
+
+    entries: list
+    designed: int = 0
+    skipped: int = 0
+    dropped: int = 0
+    seconds: float = 0.0
+    workers: int = 0
+    out: str | None = None
+    exits: tuple = ()
+
+    @property
+    def counts(self) -> Counter:
+        return Counter(e.status for e in self.entries)
+
+    @property
+    def exit_code(self) -> int:
+        """0 when no record is an error, else 1."""
+        return 1 if self.counts["error"] else 0
+
+
+class _Output:
+    """The output file (rewritten atomically now and then) or ordered lines on a stream."""
+
+    def __init__(self, keys, out, fmt, existing, stream, every):
+        self.keys, self.out, self.fmt, self.stream = keys, out, fmt, stream
+        self.entries = {k: existing[k] for k in keys if k in existing}
+        self.every, self.last, self.cost, self.next = every, time.monotonic(), 0.0, 0
+
+    def add(self, key, entry) -> None:
+        self.entries[key] = entry
+        if self.out is None:
+            while self.next < len(self.keys) and self.keys[self.next] in self.entries:
+                self.stream.write(self.entries[self.keys[self.next]].line)
+                self.next += 1
+            self.stream.flush()
+        elif time.monotonic() - self.last >= max(self.every, 10 * self.cost):
+            self.write()
+
+    def write(self) -> None:
+        if self.out is None:
+            return
+        t0 = time.monotonic()
+        head = ",".join(CSV_COLUMNS) + "\n" if self.fmt == "csv" else ""
+        write_text_atomic(self.out, head + "".join(self.entries[k].line for k in self.keys if k in self.entries))
+        self.last = time.monotonic()
+        self.cost = self.last - t0
+
+    def ordered(self) -> list:
+        return [self.entries[k] for k in self.keys if k in self.entries]
+
+
+def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None, resume: bool = False,
+              exits=None, workers: int | None = None, robust: bool = False, uncertainty=None, cap: int = 50,
+              checkpoint_seconds: float = 2.0, on_result=None, stream=None) -> BatchRun:
+    """Design every part file under ``paths`` and write one record per (part, exit model).
+
+    ``out`` ends in ``.jsonl`` or ``.csv``; without it, JSON lines go to ``stream``
+    (default stdout) in file order as soon as they are known. The file is rewritten
+    atomically at least every ``checkpoint_seconds`` and at the end, also when the
+    run is interrupted (KeyboardInterrupt propagates after the write).
+    With ``resume``, records already in ``out`` for these parts are kept and not
+    redone; records of other parts are dropped. ``on_result(result, done, total)``
+    is called once with ``result=None, done=0`` and then after each new record
+    (for a progress bar).
+
+    Raises
+    ------
+    ModelFormatError
+        ``resume`` and ``out`` holds records that are not batch records or were
+        designed with other options.
+    OutputError
+        ``out`` cannot be written.
+    """
+    t0 = time.perf_counter()
+    settings, exits, workers = _prepare(model, exits, workers, robust, uncertainty, cap)
+    fmt = _format_of(out) if out is not None else "jsonl"
+    if resume and out is None:
+        raise ValueError("resume needs an output file")
+    files = find_part_files(paths)
+    jobs = [_Job(i, f, e) for i, f in enumerate(files) for e in exits]
+    keys = [(j.item, j.exit) for j in jobs]
+    existing = _read_existing(out, fmt, settings.model) if resume else {}
+    output = _Output(keys, out, fmt, existing, stream or sys.stdout, checkpoint_seconds)
+    todo = [j for j, k in zip(jobs, keys) if k not in output.entries]
+    run = BatchRun([], skipped=len(jobs) - len(todo), dropped=len(set(existing) - set(keys)),
+                   workers=max(1, min(workers, len(todo))), out=out, exits=exits)
+    output.write()  # at once: an unwritable --out fails before any work, a resumed file is tidied
+    if on_result is not None:
+        on_result(None, 0, len(todo))
+    try:
+        with contextlib.closing(_execute(todo, settings, run.workers)) as results:
+            for res in results:
+                output.add((res.source, res.exit), _entry(res.record, fmt))
+                run.designed += 1
+                if on_result is not None:
+                    on_result(res, run.designed, len(todo))
+    finally:
+        output.write()
+        run.entries, run.seconds = output.ordered(), time.perf_counter() - t0
+    return run
+
+
+# ----------------------------------------------------------------------------- the summary
+def _histogram(entries, exits) -> list[str]:
+    counts = {e: Counter() for e in exits}
+    for x in entries:
+        counts.setdefault(x.exit, Counter())[x.n_fences if x.status == "ok" else x.status] += 1
+    fences = sorted({k for c in counts.values() for k in c if isinstance(k, int)})
+    cols = [*fences, "infeasible", "error"]
+    head = ["exit", *(str(c) for c in cols)]
+    rows = [[e, *(str(counts[e][c]) for c in cols)] for e in counts if counts[e]]
+    widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
+    fmt = lambda r: "  " + "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths)))  # noqa: E731
+    return ["parts by number of fences:", fmt(head), *map(fmt, rows)]
+
+
+def summary_lines(run: BatchRun, *, slowest: int = 5) -> list[str]:
+    """The closing summary: parts by status, fence-count histogram per exit model, slowest parts."""
+    n, c = len(run.entries), run.counts
+    parts = len({e.source for e in run.entries})
+    rate = f", {run.designed / run.seconds:.1f}/s" if run.designed and run.seconds > 0 else ""
+    lines = [f"batch: {parts} part{'s' if parts != 1 else ''}, {n} record{'s' if n != 1 else ''} "
+             f"({', '.join(run.exits)}); {run.designed} designed in {run.seconds:.1f} s with "
+             f"{run.workers} worker{'s' if run.workers != 1 else ''}{rate}"]
+    if run.skipped:
+        lines.append(f"resumed: {run.skipped} record{'s' if run.skipped != 1 else ''} kept from {run.out}"
+                     + (f", {run.dropped} of other parts dropped" if run.dropped else ""))
+    lines.append("status: " + ", ".join(f"{c[s]} {s}" for s in STATUSES))
+    if n:
+        lines += _histogram(run.entries, run.exits)
+    timed = sorted((e for e in run.entries if e.seconds is not None), key=lambda e: -e.seconds)[:slowest]
+    if timed:
+        lines += ["slowest:", *(f"  {e.seconds:8.2f} s  {e.source} ({e.exit})" for e in timed)]
+    return lines
+

@@ -1,0 +1,231 @@
+"""The worker pool: parallel jobs, a worker that dies costs only its own part; inputs and design_many."""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing
+import os
+import signal
+from collections import deque
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+
+from ..geometry.polygon import Part
+from ..io.parts import SUPPORTED_SUFFIXES
+from ..mechanics.exits import EXIT_MODELS
+from ..search.model import FeederModel
+from .jobs import (
+    BatchResult,
+    _Job,
+    _Settings,
+    _design_job,
+    _error_record,
+    _result,
+)
+from . import jobs as _jobs
+
+
+# ----------------------------------------------------------------------------- the pool
+def _init_worker(robust: bool) -> None:
+    _jobs._IN_WORKER = True  # read by the jobs' own alarm (jobs._hard_limit)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and stops the workers
+    if robust:  # import the solvers once per worker, not inside the first part's time
+        with contextlib.suppress(ImportError):
+            import cvxpy  # noqa: F401
+
+
+def _context():
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        ctx = multiprocessing.get_context("forkserver")  # no fork() of a threaded parent; cheap workers
+        ctx.set_forkserver_preload(["feeder_opt.batch.pool"])
+        return ctx
+    return multiprocessing.get_context()
+
+
+def _new_pool(workers: int, settings: _Settings) -> ProcessPoolExecutor:
+    return ProcessPoolExecutor(max_workers=workers, mp_context=_context(), initializer=_init_worker,
+                               initargs=(settings.robust,))
+
+
+def _processes(pool) -> list:
+    return list((getattr(pool, "_processes", None) or {}).values())  # private: the executor cannot kill
+
+
+def _close_pool(pool, *, kill: bool) -> None:
+    procs = _processes(pool) if kill else []
+    pool.shutdown(wait=not kill, cancel_futures=True)
+    for p in procs:
+        p.terminate()
+    for p in procs:
+        p.join(2)
+
+
+def _outcome(fut, job: _Job, settings: _Settings):
+    """A result, or None when the pool broke under the job."""
+    exc = fut.exception()
+    if isinstance(exc, BrokenProcessPool):
+        return None
+    if exc is not None:  # e.g. a part that cannot be pickled
+        model = settings.model.replace(exit=job.exit)
+        return _result(job, _error_record(job, model, None, f"{job.label}: internal error ({type(exc).__name__}: {exc})"))
+    return _result(job, fut.result())
+
+
+def _collect(running: dict, settings: _Settings, lost: list):
+    """Yield the results of the finished jobs in ``running`` (removing them); broken ones go to ``lost``."""
+    for fut in [f for f in running if f.done()]:
+        job = running.pop(fut)
+        res = _outcome(fut, job, settings)
+        if res is None:
+            lost.append(job)
+        else:
+            yield res
+
+
+def _run_pool(queue: deque, settings: _Settings, workers: int, lost: list):
+    """Run jobs from ``queue`` until it is empty or the pool breaks (its jobs then go to ``lost``)."""
+    pool, running, clean = _new_pool(workers, settings), {}, False
+    try:
+        while (queue or running) and not lost:
+            while queue and len(running) < 2 * workers:
+                job = queue.popleft()
+                try:
+                    running[pool.submit(_design_job, job, settings)] = job
+                except BrokenProcessPool:
+                    lost.append(job)
+                    break
+            if running:
+                wait(running, return_when=FIRST_COMPLETED)
+            yield from _collect(running, settings, lost)
+        if lost:
+            wait(running)  # a broken pool fails every job it still holds
+            yield from _collect(running, settings, lost)
+        clean = not lost
+    finally:
+        _close_pool(pool, kill=not clean)
+
+
+def _death(procs) -> str:
+    codes = [p.exitcode for p in procs if p.exitcode not in (None, 0)]
+    if codes and codes[0] < 0:
+        with contextlib.suppress(ValueError):
+            return f" (killed by {signal.Signals(-codes[0]).name})"
+        return f" (killed by signal {-codes[0]})"
+    return f" (exit code {codes[0]})" if codes else ""
+
+
+def _run_alone(job: _Job, settings: _Settings) -> BatchResult:
+    pool, clean = _new_pool(1, settings), False
+    try:
+        fut = pool.submit(_design_job, job, settings)
+        procs = _processes(pool)
+        wait([fut])
+        res = _outcome(fut, job, settings)
+        clean = True
+    finally:
+        _close_pool(pool, kill=not clean)
+    if res is None:
+        message = f"{job.label}: the worker process died while designing this part{_death(procs)}"
+        res = _result(job, _error_record(job, settings.model.replace(exit=job.exit), None, message))
+    return res
+
+
+def _execute(jobs, settings: _Settings, workers: int):
+    queue = deque(jobs)
+    while queue:
+        lost = []
+        yield from _run_pool(queue, settings, workers, lost)
+        for job in sorted(lost, key=lambda j: (j.index, EXIT_MODELS.index(j.exit))):
+            yield _run_alone(job, settings)  # the one that kills its worker again is the culprit
+
+
+# ----------------------------------------------------------------------------- inputs
+def _path_key(path: str):
+    return tuple(os.path.normpath(path).split(os.sep))
+
+
+def find_part_files(paths) -> list[str]:
+    """The part files under ``paths``, sorted, each once.
+
+    Folders are searched recursively for files ending in one of
+    :data:`~feeder_opt.io.parts.SUPPORTED_SUFFIXES` (entries starting with ``.``
+    are skipped); a file given explicitly is kept whatever its suffix, so that
+    reading it reports what is wrong with it.
+    """
+    found = {}
+    for p in paths:
+        p = os.fspath(p)
+        if os.path.isdir(p):
+            for root, dirs, files in os.walk(p):
+                dirs[:] = [d for d in dirs if not d.startswith(".")]
+                for f in files:
+                    if not f.startswith(".") and os.path.splitext(f)[1].lower() in SUPPORTED_SUFFIXES:
+                        path = os.path.normpath(os.path.join(root, f))
+                        found.setdefault(os.path.abspath(path), path)
+        else:
+            found.setdefault(os.path.abspath(p), os.path.normpath(p))
+    return sorted(found.values(), key=_path_key)
+
+
+def _exits(exits, model: FeederModel) -> tuple:
+    if exits is None:
+        return (model.exit,)
+    exits = (exits,) if isinstance(exits, str) else tuple(exits)
+    if "all" in exits:
+        return EXIT_MODELS
+    for e in exits:
+        if e not in EXIT_MODELS:
+            raise ValueError(f"'{e}' is not a valid exit model, must be one of {', '.join(EXIT_MODELS)} or all")
+    return tuple(e for e in EXIT_MODELS if e in exits)
+
+
+def _items(paths_or_parts) -> list:
+    if isinstance(paths_or_parts, (str, os.PathLike, Part)):
+        paths_or_parts = [paths_or_parts]
+    items = []
+    for x in paths_or_parts:
+        items.extend([x] if isinstance(x, Part) else find_part_files([x]))
+    return items
+
+
+def default_workers() -> int:
+    """The cores this process may use."""
+    if hasattr(os, "process_cpu_count"):
+        return os.process_cpu_count() or 1
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0)) or 1
+    return os.cpu_count() or 1
+
+
+def _prepare(model, exits, workers, robust, uncertainty, cap):
+    model = model or FeederModel()
+    if workers is not None and not (isinstance(workers, int) and workers >= 1):
+        raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    return _Settings(model, bool(robust), uncertainty, cap), _exits(exits, model), workers or default_workers()
+
+
+def design_many(paths_or_parts, model: FeederModel | None = None, *, exits=None, workers: int | None = None,
+                robust: bool = False, uncertainty=None, cap: int = 50):
+    """Design many parts in parallel; yield a :class:`BatchResult` per (part, exit model) as each completes.
+
+    Parameters
+    ----------
+    paths_or_parts : iterable of str, PathLike or Part
+        Part files, folders (searched with :func:`find_part_files`) and parts.
+    model : FeederModel, optional
+        Applied to every part; ``model.time_limit`` limits each search.
+    exits : str or sequence of str, optional
+        Exit models to design under (``"all"`` for all three); default ``model.exit``.
+    workers : int, optional
+        Worker processes (default: every core).
+    robust, uncertainty, cap
+        As ``feeder-opt design --robust``: the most robust of at most ``cap`` shortest designs.
+
+    Results come in completion order; ``BatchResult.index`` is the part's input
+    position. Closing the generator early stops the workers.
+    """
+    settings, exits, workers = _prepare(model, exits, workers, robust, uncertainty, cap)
+    jobs = [_Job(i, item, e) for i, item in enumerate(_items(paths_or_parts)) for e in exits]
+    return _execute(jobs, settings, max(1, min(workers, len(jobs))))
+
+
