@@ -37,6 +37,7 @@ __all__ = [
     "dumps",
     "length_out",
     "part_json",
+    "write_bytes_atomic",
     "write_json_atomic",
 ]
 
@@ -183,8 +184,14 @@ def write_json_atomic(path_or_dash, obj) -> None:
 
 
 def write_text_atomic(target: str, text: str) -> None:
-    """Write ``text`` to a temporary file beside ``target``, then rename it over ``target``.
+    """Write ``text`` (UTF-8) atomically to ``target``: see :func:`write_bytes_atomic`."""
+    write_bytes_atomic(target, text.encode("utf-8"))
 
+
+def write_bytes_atomic(target: str, data: bytes) -> None:
+    """Write ``data`` to a temporary file beside ``target``, then rename it over ``target``.
+
+    The file is either the old one or the whole new one, never half-written.
     Keeps an existing file's permissions (a new file gets ``0o666 & ~umask``).
 
     Raises
@@ -192,13 +199,14 @@ def write_text_atomic(target: str, text: str) -> None:
     OutputError
         The file cannot be written (names the file and the reason).
     """
+    target = os.fspath(target)
     directory = os.path.dirname(os.path.abspath(target))
     tmp = None
     try:
         fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{os.path.basename(target)}.", suffix=".tmp")
         os.chmod(tmp, _file_mode(target))
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, target)

@@ -19,6 +19,7 @@ from numbers import Real
 
 from ..errors import ModelFormatError
 from ..geometry.polygon import Part, make_part
+from .jsonin import read_json_file
 
 __all__ = ["read_part", "part_from_dict", "SUPPORTED_SUFFIXES"]
 
@@ -85,23 +86,5 @@ def read_part(path) -> Part:
     ext = os.path.splitext(label)[1].lower()
     if ext not in SUPPORTED_SUFFIXES:
         raise ModelFormatError(f"{label}: unsupported part format '{ext or '(none)'}', must be one of {', '.join(SUPPORTED_SUFFIXES)}")
-    try:
-        with open(label, encoding="utf-8") as fh:
-            text = fh.read()
-    except FileNotFoundError:
-        raise ModelFormatError(f"{label}: no such file") from None
-    except IsADirectoryError:
-        raise ModelFormatError(f"{label}: is a directory, not a part file") from None
-    except UnicodeDecodeError:
-        raise ModelFormatError(f"{label}: not a UTF-8 text file") from None
-    except OSError as e:
-        raise ModelFormatError(f"{label}: cannot read ({e.strerror})") from None
-    if not text.strip():
-        raise ModelFormatError(f"{label}: empty file")
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise ModelFormatError(f"{label}: not valid JSON (line {e.lineno} column {e.colno}: {e.msg})") from None
-    except RecursionError:
-        raise ModelFormatError(f"{label}: not valid JSON (nested too deeply)") from None
+    data = read_json_file(label, "a part file")
     return part_from_dict(data, source=label)
