@@ -8,9 +8,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PY=${PYTHON:-python3}
-# Debian packages the project needs beyond python3 (none yet: reports will add poppler-utils and
-# libharfbuzz-subset0 for WeasyPrint, chromium for browser checks).
-APT_PACKAGES=()
+# Debian packages the project needs beyond python3: HarfBuzz's subsetter and a font for WeasyPrint
+# (PDF reports), poppler-utils (the tests rasterise a PDF page), chromium (the tests open a report
+# in a real headless browser).
+APT_PACKAGES=(libharfbuzz-subset0 fonts-dejavu-core poppler-utils chromium)
 
 missing=()
 for p in "${APT_PACKAGES[@]}"; do

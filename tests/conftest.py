@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -57,3 +60,11 @@ def star_polygon(rng: np.random.Generator, n: int, r_min: float = 0.3) -> np.nda
     t = 2 * np.pi * np.cumsum(gaps) / gaps.sum()
     r = rng.uniform(r_min, 1.0, n)
     return np.c_[r * np.cos(t), r * np.sin(t)]
+
+
+def modules_loaded_by(imports: str, heavy: set[str]) -> list[str]:
+    """Which of ``heavy`` a fresh interpreter has loaded after ``import <imports>``."""
+    code = f"import json, sys, {imports}; print(json.dumps(sorted(set({sorted(heavy)!r}) & set(sys.modules))))"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)

@@ -13,7 +13,7 @@ from pathlib import Path
 import click
 import pytest
 from click.testing import CliRunner
-from conftest import MODELS, ROOT
+from conftest import MODELS, ROOT, modules_loaded_by
 
 import feeder_opt
 from feeder_opt.cli import main
@@ -139,11 +139,7 @@ def test_python_m_feeder_opt():
 
 
 def test_import_feeder_opt_is_light():
-    code = ("import sys, feeder_opt; heavy = {'click', 'matplotlib', 'cvxpy', 'jinja2', 'rich'} & set(sys.modules);"
-            " print(sorted(heavy))")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 0, r.stderr
-    assert r.stdout.strip() == "[]"
+    assert modules_loaded_by("feeder_opt", {"click", "matplotlib", "cvxpy", "jinja2", "rich"}) == []
 
 
 # ------------------------------------------------------------------ CliRunner

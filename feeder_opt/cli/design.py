@@ -15,7 +15,7 @@ from ..io.parts import read_part
 from ..mechanics.exits import EXIT_MODELS
 from ..search import FeederModel, shortest_feeder
 from . import EXIT_NO_FEEDER, exit_with, report_errors
-from .options import AngleRange, compose, design_options, json_option
+from .options import AngleRange, compose, design_options, json_option, report_option
 
 __all__ = ["command", "robust_options", "build_model", "build_uncertainty", "alternatives_line", "run_design"]
 
@@ -156,9 +156,10 @@ def run_design(part, model, *, robust=False, uncertainty=None, cap=50):
 @design_options()
 @robust_options()
 @json_option()
+@report_option()
 @report_errors
 def command(part, friction, angles, angle_step, exit_model, max_fences, time_limit,
-            robust, friction_range, com_radius, prefer, cap, json_out):
+            robust, friction_range, com_radius, prefer, cap, json_out, report_out):
     """The shortest fence feeder for PART (MODEL.md), verified by simulation.
 
     Exit codes: 0 found, 1 invalid input, 2 usage error, 3 no feeder within
@@ -170,6 +171,10 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
     design, rres, n, capped = run_design(p, model, robust=robust, uncertainty=unc, cap=cap)
     if json_out is not None:
         write_json_atomic(json_out, design_to_json(design, robust=rres))
+    if report_out is not None:
+        from ..report import write_report  # matplotlib, jinja2 (and WeasyPrint) only when asked for
+
+        write_report(design, report_out, robust=rres)
     console = Console(file=sys.stdout if json_out != "-" else sys.stderr, highlight=False,
                       width=None if sys.stdout.isatty() else 120)
     if not design.feasible:

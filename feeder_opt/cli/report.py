@@ -1,0 +1,33 @@
+"""``feeder-opt report DESIGN.json --out FILE.html|FILE.pdf``: a design report from saved JSON."""
+
+from __future__ import annotations
+
+import click
+
+from . import report_errors
+from .options import _report_path
+
+__all__ = ["command"]
+
+
+@click.command("report")
+@click.argument("design_json", metavar="DESIGN.json", type=click.Path(dir_okay=False))
+@click.option("--out", "out", required=True, type=click.Path(dir_okay=False), metavar="FILE.html|FILE.pdf",
+              callback=_report_path, help="Write the report here: HTML (self-contained) or PDF (WeasyPrint).")
+@report_errors
+def command(design_json, out):
+    """A design report (HTML or PDF) from DESIGN.json, as written by `design --json`.
+
+    The part is read again from the file the design names (part.source) and
+    the fences are re-verified before the report is written. Exit codes:
+    0 written, 1 invalid input (bad JSON, missing part file, ...), 2 usage error.
+    """
+    from ..report import write_report
+    from ..report.saved import load_design
+
+    design, robust = load_design(design_json)
+    how = ("the fences re-verified by dense simulation" if design.feasible
+           else "the saved verdict (no feeder) reported as saved")
+    write_report(design, out, robust=robust,
+                 origin=f"Rebuilt from {design_json}: the part read again from {design.part.source}, {how}.")
+    click.echo(f"wrote {out}", err=True)

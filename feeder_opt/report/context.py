@@ -1,0 +1,206 @@
+"""What the report says, as plain data for the template (no jinja2, no matplotlib, no click).
+
+Numbers are formatted here, once, so the template only places text. Angles
+are degrees; lengths are in the part's units.
+
+Examples
+--------
+>>> from feeder_opt.geometry.polygon import make_part
+>>> from feeder_opt.search import FeederModel, shortest_feeder
+>>> rect = make_part([[0, 0], [2, 0], [2, 1], [0, 1]], name="rect")
+>>> ctx = report_context(shortest_feeder(rect, FeederModel()))
+>>> ctx["verdict"]["headline"], [f["angle"] for f in ctx["fences"]]
+('2-fence feeder', ['+70.000', '-70.000'])
+>>> alternatives(make_part([[0, 0], [4, 0], [1, 2]]), FeederModel())[0]
+{'exit': 'belt', 'name': 'curved tails', 'result': 'none'}
+"""
+
+from __future__ import annotations
+
+import re
+
+from ..errors import SearchLimitError
+from ..geometry.angles import wrap360
+from ..mechanics.exits import EXIT_MODELS
+from ..mechanics.push import friction_angle, push_function
+from ..search import shortest_feeder
+from .layout import MARGIN_DEG, slide_length, fence_lengths
+
+__all__ = ["EXIT_INFO", "report_context", "alternatives"]
+
+EXIT_INFO = {
+    "band": ("straight fences",
+             "Straight fences (Peshkin & Sanderson). Leaving a fence, the part may turn anywhere between "
+             "still aligned with the fence (θF) and turned until its resting edge is parallel to the belt "
+             "(θB): a band of width 90° − |γ|."),
+    "belt": ("curved tails",
+             "Every fence ends in a curved tail that turns parallel to the belt (Brokowski et al.): the part "
+             "leaves with its resting edge parallel to the belt, exactly θB."),
+    "fence": ("idealised",
+              "Idealised: the part leaves still aligned with the fence, exactly θF. What the literature proves "
+              "complete; real straight fences give less."),
+}
+
+
+def _deg(a, digits: int = 3) -> str:
+    return "—" if a is None else f"{a:.{digits}f}°"
+
+
+def _length(x: float, scale: float) -> str:
+    """A coordinate to 6 significant digits, round-off below 1e-9 of the part's size shown as 0."""
+    return f"{(0.0 if abs(x) < 1e-9 * scale else x) + 0.0:.6g}"
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}{'' if n == 1 else 's'}"
+
+
+def alternatives(part, model) -> list[dict]:
+    """What the other exit models give for ``part`` under ``model`` (MODEL.md section 8's trade-off)."""
+    out = []
+    for ex in EXIT_MODELS:
+        if ex == model.exit:
+            continue
+        try:
+            d = shortest_feeder(part, model.replace(exit=ex))
+            result = _plural(d.n_fences, "fence") if d.feasible else "none"
+        except SearchLimitError:
+            result = "time limit reached"
+        out.append({"exit": ex, "name": EXIT_INFO[ex][0], "result": result})
+    return out
+
+
+def _part_info(design) -> dict:
+    p = design.part
+    g = p.geometry
+    sides = {}
+    for side, name in ((1, "left"), (-1, "right")):
+        pf = push_function(p, side, design.model.friction)
+        normals = ", ".join(f"{e:.2f}°" for e in pf.stable_edges_deg())
+        sides[name] = f"{_plural(pf.n_stable, 'stable edge')}: {normals}" if pf.n_stable else "none: the part tumbles"
+    poses = None
+    if p.part_symmetry < p.symmetry:
+        poses = (f"The hull is {p.symmetry}-fold symmetric but the part only {p.part_symmetry}-fold: fences cannot "
+                 f"tell its {p.symmetry // p.part_symmetry} poses apart, so the feeder delivers "
+                 f"{p.symmetry // p.part_symmetry} poses that a robot downstream must tell apart.")
+    return {
+        "name": p.name, "source": p.source or "—", "description": p.description, "units": p.units,
+        "vertices": f"{len(p.vertices)} (hull {len(p.hull)}, holes {len(p.holes)})",
+        "com": f"({_length(p.com[0], g.radius)}, {_length(p.com[1], g.radius)}) {p.units}" + (" (given)" if p.com_given else " (area centroid)"),
+        "radius": f"{g.radius:.4g} {p.units}",
+        "symmetry": f"hull {p.symmetry}-fold, part {p.part_symmetry}-fold",
+        "stable_left": sides["left"], "stable_right": sides["right"], "poses": poses,
+    }
+
+
+def _model_info(model) -> dict:
+    name, meaning = EXIT_INFO[model.exit]
+    return {
+        "friction": f"μ = {model.friction:g} (friction angle {friction_angle(model.friction):.2f}°: "
+                    f"fences with |γ| at or below it jam, and are never used)",
+        "angles": f"{model.angle_min:g}° ≤ |γ| ≤ {model.angle_max:g}°, step {model.angle_step:g}°",
+        "exit": f"{model.exit} ({name})", "exit_meaning": meaning,
+        "max_fences": str(model.max_fences),
+        "time_limit": "none" if model.time_limit is None else f"{model.time_limit:g} s",
+    }
+
+
+def _edges_cell(part, mu: float, fence, edges) -> str:
+    """``e3 (270.00°), ...``: hull edge and its outward normal (body frame)."""
+    pf = push_function(part, 1 if fence.angle > 0 else -1, mu)
+    normals = {int(e): float(wrap360(eta)) for e, eta in zip(pf.edges, pf.eta)}
+    return ", ".join(f"e{e} ({normals[e]:.2f}°)" for e in edges)
+
+
+def _fence_rows(design, robust) -> list[dict]:
+    part, mu = design.part, design.model.friction
+    tol = list(robust.tolerances_deg) if robust is not None and robust.tolerances_deg else []
+    grid = list(robust.grid_angles) if robust is not None and robust.grid_angles else []
+    bounds = fence_lengths(part, design.fences, mu)
+    rows = []
+    for i, (f, edges, fl) in enumerate(zip(design.fences, design.edge_sets, bounds)):
+        rows.append({
+            "index": i + 1, "side": f.side, "angle": f"{f.angle:+.3f}",
+            "grid": f"{grid[i]:+g}" if grid else None,
+            "margin": "—" if f.margin_deg is None else f"±{f.margin_deg:.3f}°",
+            "tolerance": f"±{tol[i]:.3f}°" if tol else None,
+            "edges": _edges_cell(part, mu, f, edges), "n_edges": len(edges),
+            "push": "unbounded" if fl is None else f"{fl.push_distance:.4g} {part.units}",
+            "travel": "—" if fl is None else f"{fl.belt_travel:.4g} {part.units}",
+            "slide": "—" if fl is None else f"{slide_length(fl):.4g} {part.units}",
+        })
+    return rows
+
+
+def _final_info(design) -> dict:
+    lo, hi = design.exit_band
+    model = design.model
+    if abs(hi - lo) < 1e-9:
+        leaves = f"exactly {_deg(lo)}"
+    else:
+        leaves = f"anywhere in [{_deg(lo)}, {_deg(hi)}]"
+    clean = None
+    if model.exit == "band":
+        clean = ("The last exit is clean: the fence end leaves the resting edge touching nothing else, so the "
+                 "band holds for every pressure distribution." if design.final_clean_exit else
+                 "The last exit is unclean (MODEL.md section 3): pick the part off the last fence before its end, "
+                 "or it may leave in any orientation.")
+    sym = design.part.symmetry
+    up_to = (f"Orientations are up to the hull's {sym}-fold symmetry: θF + k·{360 / sym:g}° is the same to the "
+             "fences." if sym > 1 else None)
+    return {"edge": design.final_edge, "eta": _deg(design.final_eta), "theta": _deg(design.final_orientation),
+            "leaves": leaves, "clean": clean, "clean_ok": bool(design.final_clean_exit), "symmetry": up_to}
+
+
+def _robust_info(robust) -> dict | None:
+    if robust is None:
+        return None
+    u = robust.uncertainty
+    fr = u.friction_range
+    return {
+        "status": robust.status, "ok": robust.status == "optimal",
+        "margin": _deg(robust.margin_deg),
+        "grid_margin": _deg(robust.grid_margin_deg),
+        "message": robust.message, "solver": robust.solver or "—",
+        "friction": "the model's μ exactly" if fr is None else f"μ anywhere in [{fr[0]:g}, {fr[1]:g}]",
+        "com": "exact" if not u.com_radius else f"anywhere within {u.com_radius:g} {robust.design.part.units}",
+        "preference": u.preference,
+        "grid_angles": ", ".join(f"{a:+g}°" for a in robust.grid_angles) if robust.grid_angles else "—",
+    }
+
+
+def _verdict(design) -> dict:
+    if not design.feasible:
+        reason = design.reason or "no feeder within the depth limit"
+        return {"ok": False, "headline": "No feeder", "detail": reason[0].upper() + reason[1:] + "."}
+    angles = ", ".join(f"{a:+.2f}°" for a in design.angles)
+    return {"ok": True, "headline": f"{design.n_fences}-fence feeder",
+            "detail": f"Fences {angles}; the part leaves the last fence at θF = {_deg(design.final_orientation, 2)}, "
+                      "whatever its orientation on arrival. Verified by dense simulation."}
+
+
+def report_context(design, robust=None, *, figures=(), origin: str | None = None) -> dict:
+    """Everything the template shows, as strings, lists and dicts."""
+    from .. import __version__
+
+    figs = {f.key: f for f in figures}
+    feasible = design.feasible
+    model = design.model
+    return {
+        "title": f"Fence feeder for {design.part.name}",
+        "css_title": re.sub(r"[^\w .,()+-]", "", f"Fence feeder for {design.part.name}"),
+        "version": __version__, "origin": origin,
+        "verdict": _verdict(design),
+        "part": _part_info(design), "model": _model_info(model),
+        "feasible": feasible,
+        "fences": _fence_rows(design, robust) if feasible else [],
+        "final": _final_info(design) if feasible else None,
+        "alternatives": [] if feasible else alternatives(design.part, model),
+        "exit_name": EXIT_INFO[model.exit][0],
+        "robust": _robust_info(robust),
+        "robust_columns": bool(robust is not None and robust.tolerances_deg),
+        "figures": figs,
+        "margin_deg": f"{MARGIN_DEG:g}",
+        "stats": {"states": design.states, "expanded": design.expanded, "ms": f"{design.seconds * 1000:.1f}",
+                  "has_search": design.search is not None},
+    }

@@ -1,0 +1,162 @@
+"""(d) The search tree: the states the search kept, by depth, the design's path marked."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..mechanics.push import push_function
+from .canvas import FINAL, INK, LEFT, MUTED, RIGHT, ReportFigure, finish, new_figure, style
+
+__all__ = ["tree_figure", "design_path", "drawn_nodes", "MAX_OTHER_NODES"]
+
+MAX_OTHER_NODES = 150  # states off the path drawn at most
+ROOT = "start"
+
+
+def design_path(G, angles) -> list:
+    """Nodes of ``G`` whose fence angles spell ``angles`` from depth 1 to a goal (first found), else []."""
+    angles = [float(a) for a in angles]
+    if not angles:
+        return []
+
+    def walk(n, depth):
+        if abs(G.nodes[n]["angle"] - angles[depth - 1]) > 1e-9:
+            return None
+        if depth == len(angles):
+            return [n] if G.nodes[n]["goal"] else None
+        for c in sorted(G.successors(n)):
+            if G.nodes[c]["depth"] == depth + 1:
+                rest = walk(c, depth + 1)
+                if rest:
+                    return [n, *rest]
+        return None
+
+    for n in sorted(n for n, d in G.nodes(data="depth") if d == 1):
+        p = walk(n, 1)
+        if p:
+            return p
+    return []
+
+
+def drawn_nodes(G, path, cap: int = MAX_OTHER_NODES) -> tuple[list, int]:
+    """The path plus at most ``cap`` other states, and how many were left out.
+
+    The budget is shared out over the depths; within a depth, children of the
+    path come first, then children of states already drawn, then by id.
+    """
+    on = set(path)
+    by_depth: dict[int, list] = {}
+    for n in sorted(G.nodes):
+        if n not in on:
+            by_depth.setdefault(G.nodes[n]["depth"], []).append(n)
+    per = max(1, cap // max(1, len(by_depth)))
+    keep = set(on)
+    for d in sorted(by_depth):
+        by_depth[d].sort(key=lambda n: (not any(p in on for p in G.predecessors(n)),
+                                        not any(p in keep for p in G.predecessors(n)), n))
+        keep.update(by_depth[d][:per])
+    rest = [n for d in sorted(by_depth) for n in by_depth[d] if n not in keep]
+    keep.update(rest[:max(0, cap - (len(keep) - len(on)))])
+    total = sum(len(v) for v in by_depth.values())
+    return sorted(keep, key=lambda n: (G.nodes[n]["depth"], n)), total - (len(keep) - len(on))
+
+
+def _positions(G, nodes, path) -> dict:
+    """x = depth; y spreads each depth's nodes, ordered by their parents' places, the path on top."""
+    pos = {ROOT: (0.0, 0.0)}
+    on = set(path)
+    by_depth: dict[int, list] = {}
+    for n in nodes:
+        by_depth.setdefault(G.nodes[n]["depth"], []).append(n)
+    for d in sorted(by_depth):
+        def key(n):
+            ys = [pos[p][1] for p in G.predecessors(n) if p in pos]
+            return (n not in on, -(np.mean(ys) if ys else 0.0), n)
+        col = sorted(by_depth[d], key=key)
+        top = (len(col) - 1) / 2.0
+        for i, n in enumerate(col):
+            pos[n] = (float(d), top - i)
+    return pos
+
+
+def _edges(G, nodes, path):
+    keep = set(nodes)
+    on = set(path)
+    out = [(ROOT, n, n in on) for n in nodes if G.nodes[n]["depth"] == 1]
+    for u, v in G.edges:
+        if u in keep and v in keep:
+            out.append((u, v, u in on and v in on and path.index(v) == path.index(u) + 1))
+    return out
+
+
+def _hull_edges(design, attrs) -> str:
+    """The hull edges a state holds, in arc order from its low end (so cut arcs read apart)."""
+    pf = push_function(design.part, 1 if attrs["side"] == "left" else -1, design.model.friction)
+    lo, hi = attrs["arc"]
+    run = [(lo + d) % pf.n_classes for d in range(hi - lo + 1)]
+    order = run if sorted(set(run)) == sorted(attrs["classes"]) and len(run) == len(set(run)) else attrs["classes"]
+    return ",".join(f"e{int(pf.edges[k])}" for k in order)
+
+
+def _draw(ax, G, design, nodes, path, pos) -> None:
+    ax.scatter([0], [0], s=90, marker="s", color=INK, zorder=4)
+    ax.annotate("all\norientations", (0, 0), xytext=(-8, 0), textcoords="offset points", ha="right",
+                va="center", fontsize=7)
+    for u, v, hot in _edges(G, nodes, path):
+        (x0, y0), (x1, y1) = pos[u], pos[v]
+        ax.plot([x0, x1], [y0, y1], color=INK if hot else "#C8C8C8", lw=1.8 if hot else 0.6,
+                zorder=3 if hot else 1)
+    small = len(nodes) <= 40
+    on = set(path)
+    for n in nodes:
+        a = G.nodes[n]
+        x, y = pos[n]
+        colour = LEFT if a["side"] == "left" else RIGHT
+        size = 60 if n in on else (28 if small else 10)
+        ax.scatter([x], [y], s=size, color=colour, edgecolors=INK if n in on else "none", linewidths=1.0,
+                   zorder=5)
+        if a["goal"]:
+            ax.scatter([x], [y], s=190, marker="*", color="#F5C400", edgecolors=INK, linewidths=0.7, zorder=6)
+        if n in on or (small and len(nodes) <= 20):
+            text = f"{a['angle']:+g}°  {{{_hull_edges(design, a)}}}"
+            ax.annotate(text, (x, y), xytext=(0, 7), textcoords="offset points", ha="center", va="bottom",
+                        fontsize=6.5 if n in on else 6, color=INK if n in on else MUTED, zorder=7,
+                        fontweight="bold" if n in on else "normal")
+
+
+def tree_figure(design, robust=None) -> ReportFigure | None:
+    """(d) States by depth (x), the design's path in bold, goals starred; None without a search."""
+    if design.search is None:
+        return None
+    G = design.search_graph()
+    if G.number_of_nodes() == 0:
+        return None
+    grid = robust.grid_angles if robust is not None and robust.grid_angles else design.angles
+    path = design_path(G, grid) or sorted((n for n, p in G.nodes(data="on_path") if p),
+                                          key=lambda n: G.nodes[n]["depth"])
+    nodes, left_out = drawn_nodes(G, path)
+    pos = _positions(G, nodes, path)
+    depth = max(G.nodes[n]["depth"] for n in nodes)
+    tallest = max(sum(1 for n in nodes if G.nodes[n]["depth"] == d) for d in range(1, depth + 1))
+    with style():
+        fig = new_figure(min(10.0, max(6.0, 1.6 * depth + 2.6)), min(9.0, max(2.6, 0.34 * tallest + 1.2)))
+        ax = fig.add_subplot()
+        _draw(ax, G, design, nodes, path, pos)
+        ax.set_xticks(range(0, depth + 1), ["start"] + [str(d) for d in range(1, depth + 1)])
+        ax.set_xlabel("fences so far (depth)")
+        ax.set_yticks([])
+        ax.spines["left"].set_visible(False)
+        ax.set_xlim(-0.9, depth + 0.6)
+        ax.margins(y=0.12)
+        for colour, name in ((LEFT, "left fence"), (RIGHT, "right fence")):
+            ax.scatter([], [], s=28, color=colour, label=f"state after a {name}")
+        if any(G.nodes[n]["goal"] for n in nodes):
+            ax.scatter([], [], s=120, marker="*", color="#F5C400", edgecolors=INK, linewidths=0.7,
+                       label="goal (one edge)")
+        if path:
+            ax.plot([], [], color=INK, lw=1.8, label="this design")
+        fig.legend(loc="outside lower center", ncols=4)
+        more = f" {left_out} more states are not drawn." if left_out else ""
+        caption = (f"The {G.number_of_nodes()} states the search kept (dominance pruning, MODEL.md section 5): "
+                   f"labels give the fence angle and the hull edges still possible.{more}")
+        return finish(fig, "tree", "Search tree", caption)

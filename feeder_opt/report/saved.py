@@ -1,0 +1,190 @@
+"""A design back from its saved JSON (``feeder-opt.design/1``), for ``feeder-opt report``.
+
+The JSON holds the model and the fence angles, not the part: the part is read
+again from ``part.source`` (as given, else next to the JSON file), checked
+against the saved summary, and the fences are re-verified by
+:func:`~feeder_opt.search.design_from_fences`. A saved infeasible design is
+taken at its word (its ``reason``); a saved robustness result is restored as
+it was written, not solved again.
+
+Every problem is a :class:`~feeder_opt.errors.ModelFormatError` whose one-line
+message names the file and the key.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import replace
+from numbers import Real
+
+from ..errors import ModelFormatError
+from ..io.design_json import DESIGN_SCHEMA
+from ..io.jsonin import read_json_file
+from ..io.parts import read_part
+from ..search import FeederModel, Fence, design_from_fences
+from ..search.design import FeederDesign
+
+__all__ = ["load_design"]
+
+
+def _type(x) -> str:
+    return "null" if x is None else type(x).__name__
+
+
+class _Doc:
+    """Typed access to the decoded JSON, with messages that name the file and the key."""
+
+    def __init__(self, label: str, data):
+        self.label = label
+        self.data = data
+
+    def fail(self, message: str):
+        raise ModelFormatError(f"{self.label}: {message}")
+
+    def get(self, obj, key: str, path: str, kinds, *, optional: bool = False, default=None):
+        """``obj[key]`` if it is one of ``kinds`` (bool never counts as a number); ``path`` names it."""
+        kinds = kinds if isinstance(kinds, tuple) else (kinds,)
+        if not isinstance(obj, dict):
+            self.fail(f"'{path.rsplit('.', 1)[0]}' must be an object, got {_type(obj)}")
+        if key not in obj:
+            if optional:
+                return default
+            self.fail(f"missing key '{path}'")
+        v = obj[key]
+        if isinstance(v, bool) and bool not in kinds:
+            self.fail(f"'{path}' must be {self._what(kinds)}, got {_type(v)}")
+        if not isinstance(v, kinds):
+            self.fail(f"'{path}' must be {self._what(kinds)}, got {_type(v)}")
+        if isinstance(v, Real) and not isinstance(v, bool) and not math.isfinite(v):
+            self.fail(f"'{path}' must be a finite number, got {v!r}")
+        return v
+
+    @staticmethod
+    def _what(kinds) -> str:
+        names = {Real: "a number", str: "a string", list: "a list", dict: "an object", bool: "true or false",
+                 int: "an integer", type(None): "null"}
+        return " or ".join(names.get(k, k.__name__) for k in kinds)
+
+
+def _read(path: str) -> _Doc:
+    data = read_json_file(path, "a design JSON file")
+    doc = _Doc(path, data)
+    if not isinstance(data, dict):
+        doc.fail(f"a design file must hold a JSON object, got {_type(data)}")
+    schema = data.get("schema")
+    if schema != DESIGN_SCHEMA:
+        doc.fail(f"'schema' must be '{DESIGN_SCHEMA}', got {json.dumps(schema)[:40]}")
+    return doc
+
+
+def _model(doc: _Doc) -> FeederModel:
+    m = doc.get(doc.data, "model", "model", dict)
+    values = {name: doc.get(m, key, f"model.{key}", Real) for name, key in (
+        ("friction", "friction"), ("angle_min", "angle_min_deg"), ("angle_max", "angle_max_deg"),
+        ("angle_step", "angle_step_deg"))}
+    exit_model = doc.get(m, "exit", "model.exit", str)
+    max_fences = doc.get(m, "max_fences", "model.max_fences", int)
+    try:
+        return FeederModel(exit=exit_model, max_fences=max_fences, **{k: float(v) for k, v in values.items()})
+    except ValueError as e:
+        doc.fail(f"model: {e}")
+
+
+def _part(doc: _Doc):
+    p = doc.get(doc.data, "part", "part", dict)
+    source = doc.get(p, "source", "part.source", (str, type(None)))
+    if source is None:
+        doc.fail("'part.source' is null, so the part cannot be read again (save the design from a part file)")
+    candidates = [source]
+    if not os.path.isabs(source):
+        candidates.append(os.path.join(os.path.dirname(os.path.abspath(doc.label)), source))
+    found = next((c for c in candidates if os.path.isfile(c)), None)
+    if found is None:
+        doc.fail(f"part file '{source}' (part.source) not found")
+    part = read_part(found)
+    com = doc.get(p, "com", "part.com", list, optional=True)
+    n = doc.get(p, "n_vertices", "part.n_vertices", int, optional=True)
+    scale = float(part.geometry.radius)
+    if (n is not None and n != len(part.vertices)) or (
+            com is not None and (len(com) != 2 or any(not isinstance(c, Real) or abs(c - x) > 1e-6 * max(1.0, scale)
+                                                      for c, x in zip(com, part.com)))):
+        doc.fail(f"part file '{found}' no longer matches the saved design (vertices or centre of mass changed)")
+    return part
+
+
+def _stats(doc: _Doc) -> dict:
+    s = doc.get(doc.data, "stats", "stats", dict, optional=True, default={})
+    return {"states": int(doc.get(s, "states", "stats.states", int, optional=True, default=0)),
+            "expanded": int(doc.get(s, "expanded", "stats.expanded", int, optional=True, default=0)),
+            "seconds": float(doc.get(s, "seconds", "stats.seconds", Real, optional=True, default=0.0))}
+
+
+def _fences(doc: _Doc) -> list[tuple[float, float | None]]:
+    fences = doc.get(doc.data, "fences", "fences", list)
+    out = []
+    for i, f in enumerate(fences):
+        path = f"fences[{i}]"
+        angle = float(doc.get(f, "angle_deg", f"{path}.angle_deg", Real))
+        side = doc.get(f, "side", f"{path}.side", str, optional=True)
+        if side is not None and side != ("left" if angle > 0 else "right"):
+            doc.fail(f"'{path}.side' is '{side}' but angle_deg {angle:g} is a {'left' if angle > 0 else 'right'} fence")
+        margin = doc.get(f, "margin_deg", f"{path}.margin_deg", (Real, type(None)), optional=True)
+        out.append((angle, None if margin is None else float(margin)))
+    return out
+
+
+def _robust(doc: _Doc, design):
+    r = doc.get(doc.data, "robust", "robust", (dict, type(None)), optional=True)
+    if r is None:
+        return None
+    from ..robust import RobustResult, Uncertainty
+
+    g = lambda key, kinds, default=None: doc.get(r, key, f"robust.{key}", kinds, optional=True, default=default)  # noqa: E731
+    fr = g("friction_range", (list, type(None)))
+    try:
+        unc = Uncertainty(friction_range=tuple(fr) if fr else None, com_radius=float(g("com_radius", Real, 0.0)),
+                          preference=g("preference", str, "margin"))
+    except (ValueError, TypeError) as e:
+        doc.fail(f"robust: {e}")
+    floats = lambda key: tuple(float(x) for x in g(key, list, []) if isinstance(x, Real))  # noqa: E731
+    margin, grid = g("margin_deg", (Real, type(None))), g("grid_margin_deg", (Real, type(None)))
+    return RobustResult(
+        status=doc.get(r, "status", "robust.status", str), design=design,
+        margin_deg=None if margin is None else float(margin), grid_margin_deg=None if grid is None else float(grid),
+        tolerances_deg=floats("tolerances_deg"), message=g("message", str, ""), solver=g("solver", str, ""),
+        solver_stats=g("solver_stats", dict, {}), uncertainty=unc, grid_angles=floats("grid_angles_deg"))
+
+
+def load_design(path):
+    """Rebuild ``(design, robust_or_None)`` from a saved design JSON file.
+
+    Raises
+    ------
+    ModelFormatError
+        Unreadable or malformed file, wrong schema, missing key, the part file
+        missing or changed.
+    InvalidPartError
+        The part file no longer holds a valid part.
+    VerificationError
+        The saved fences no longer orient the part.
+    """
+    doc = _read(os.fspath(path))
+    model = _model(doc)
+    feasible = doc.get(doc.data, "feasible", "feasible", bool)
+    fences = _fences(doc)
+    part = _part(doc)
+    stats = _stats(doc)
+    if not feasible:
+        reason = doc.get(doc.data, "reason", "reason", str, optional=True, default="")
+        design = FeederDesign(part=part, model=model, feasible=False, reason=reason, **stats)
+        return design, _robust(doc, design)
+    if not fences:
+        doc.fail("'fences' is empty but 'feasible' is true")
+    try:
+        design = design_from_fences(part, model, [a for a, _ in fences], **stats)
+    except ValueError as e:
+        doc.fail(f"fences: {e}")
+    design = replace(design, fences=tuple(Fence(f.angle, m) for f, (_, m) in zip(design.fences, fences)))
+    return design, _robust(doc, design)
