@@ -5,6 +5,7 @@
 For each part in models/ and each exit model (defaults otherwise: mu = 0.3, |gamma| in
 20..70, step 1, at most 12 fences): the shortest feeder, its grid angles and margin, and
 the most robust design among the shortest ones (one per cell) with its certified margin.
+Also writes example design reports (HTML and PDF) to reports/examples/.
 """
 
 from __future__ import annotations
@@ -18,6 +19,11 @@ from feeder_opt.robust import most_robust_feeder, tune_robustness
 from feeder_opt.search import FeederModel, shortest_feeder
 
 ROOT = Path(__file__).resolve().parent.parent
+# (part, exit model, robust?, report files): a tuned feasible design and an infeasible one
+EXAMPLES = (
+    ("quadrilateral", "belt", True, ("quadrilateral-belt-robust.html", "quadrilateral-belt-robust.pdf")),
+    ("triangle", "band", False, ("triangle-band-no-feeder.html",)),
+)
 
 
 def rows():
@@ -55,7 +61,26 @@ def main() -> int:
     out.parent.mkdir(exist_ok=True)
     write_text_atomic(str(out), "\n".join(lines))
     print(f"wrote {out.relative_to(ROOT)}", file=sys.stderr)
+    examples()
     return 0
+
+
+def examples() -> None:
+    from feeder_opt.report import write_report
+
+    folder = ROOT / "reports" / "examples"
+    folder.mkdir(exist_ok=True)
+    for name, exit, robust, files in EXAMPLES:
+        part = read_part(ROOT / "models" / f"{name}.json")
+        model = FeederModel(exit=exit)
+        if robust:
+            best, _, _ = most_robust_feeder(part, model)
+            design, rres = best.design, best
+        else:
+            design, rres = shortest_feeder(part, model), None
+        for file in files:
+            write_report(design, folder / file, robust=rres)
+            print(f"wrote {(folder / file).relative_to(ROOT)}", file=sys.stderr)
 
 
 if __name__ == "__main__":
