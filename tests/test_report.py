@@ -391,6 +391,8 @@ def _saved(tmp_path, **changes) -> Path:
     ({"part__source": None}, r"'part.source' is null"),
     ({"part__source": "nowhere/part.json"}, r"part file 'nowhere/part.json' \(part.source\) not found"),
     ({"part__com": [1.0, 1.0]}, r"no longer matches the saved design"),
+    ({"fences": [{"angle_deg": 70.0}], "n_fences": 1},
+     r"d\.json: the saved fences no longer orient the part in .*rectangle-2x1\.json \(design \[70\.0\] leaves 2"),
 ])
 def test_saved_design_errors(tmp_path, changes, match):
     with pytest.raises(ModelFormatError, match=match):

@@ -175,8 +175,9 @@ def _verdict(design) -> dict:
         return {"ok": False, "headline": "No feeder", "detail": reason[0].upper() + reason[1:] + "."}
     angles = ", ".join(f"{a:+.2f}°" for a in design.angles)
     return {"ok": True, "headline": f"{design.n_fences}-fence feeder",
-            "detail": f"Fences {angles}; the part leaves the last fence at θF = {_deg(design.final_orientation, 2)}, "
-                      "whatever its orientation on arrival. Verified by dense simulation."}
+            "detail": f"Fences {angles}; the part ends resting on the last fence at "
+                      f"θF = {_deg(design.final_orientation, 2)}, whatever its orientation on arrival. "
+                      "Verified by dense simulation."}
 
 
 def report_context(design, robust=None, *, figures=(), origin: str | None = None) -> dict:

@@ -19,7 +19,7 @@ import os
 from dataclasses import replace
 from numbers import Real
 
-from ..errors import ModelFormatError
+from ..errors import ModelFormatError, VerificationError
 from ..io.design_json import DESIGN_SCHEMA
 from ..io.jsonin import read_json_file
 from ..io.parts import read_part
@@ -164,11 +164,9 @@ def load_design(path):
     ------
     ModelFormatError
         Unreadable or malformed file, wrong schema, missing key, the part file
-        missing or changed.
+        missing or changed, or the saved fences no longer orient the part.
     InvalidPartError
         The part file no longer holds a valid part.
-    VerificationError
-        The saved fences no longer orient the part.
     """
     doc = _read(os.fspath(path))
     model = _model(doc)
@@ -186,5 +184,8 @@ def load_design(path):
         design = design_from_fences(part, model, [a for a, _ in fences], **stats)
     except ValueError as e:
         doc.fail(f"fences: {e}")
+    except VerificationError as e:  # the JSON was edited, or the model changed since it was saved
+        detail = str(e).removeprefix(f"{part.source}: ")
+        doc.fail(f"the saved fences no longer orient the part in {part.source} ({detail})")
     design = replace(design, fences=tuple(Fence(f.angle, m) for f, (_, m) in zip(design.fences, fences)))
     return design, _robust(doc, design)
