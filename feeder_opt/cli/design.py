@@ -175,6 +175,7 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
         from ..report import write_report  # matplotlib, jinja2 (and WeasyPrint) only when asked for
 
         write_report(design, report_out, robust=rres)
+        click.echo(f"wrote report {report_out}", err=True)
     console = Console(file=sys.stdout if json_out != "-" else sys.stderr, highlight=False,
                       width=None if sys.stdout.isatty() else 120)
     if not design.feasible:
