@@ -27,6 +27,20 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 RECTANGLE = [[0, 0], [2, 0], [2, 1], [0, 1]]
 TRIANGLE = [[0, 0], [4, 0], [1, 2]]
 QUADRILATERAL = [[0, 0], [5, 0], [4, 2], [1, 3]]
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--no-first-run"]
+
+
+def missing_browser() -> str:
+    """Why a real headless browser cannot run here, or '' (scripts/setup.sh installs one)."""
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        return "the Python package playwright is not installed (.venv/bin/pip install playwright)"
+    if not Path(CHROMIUM).exists():
+        return f"{CHROMIUM} is not installed (apt-get install chromium)"
+    return ""
 
 
 @pytest.fixture

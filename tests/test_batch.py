@@ -11,11 +11,12 @@ import signal
 import subprocess
 import sys
 import time
+from html.parser import HTMLParser
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
-from conftest import MODELS, RECTANGLE
+from conftest import CHROMIUM, CHROMIUM_ARGS, MODELS, RECTANGLE, missing_browser
 
 from feeder_opt import make_part, read_part
 from feeder_opt.batch import jobs as batch_jobs
@@ -467,3 +468,116 @@ def test_summary_counts_statuses_fences_per_exit_and_slowest():
                           "  band   1  0           1      1",
                           "  fence  0  1           0      0"]
     assert lines[6:] == ["slowest:", "      2.00 s  a.json (fence)", "      0.50 s  a.json (band)"]
+
+
+# ----------------------------------------------------------------------------- --reports DIR
+
+
+class _Links(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.links, self.rows = [], 0
+
+    def handle_starttag(self, tag, attrs):
+        if tag == "a":
+            self.links.append(dict(attrs)["href"])
+        elif tag == "tr":
+            self.rows += 1
+
+
+def test_reports_folder_has_a_report_per_designed_part_and_an_index(catalogue, tmp_path):
+    shutil.copy(MODELS / "rectangle-2x1.json", catalogue / "bad/rectangle-2x1.json")  # a second stem
+    out, folder = tmp_path / "o.jsonl", tmp_path / "reports" / "nested"
+    result = invoke(catalogue, "--out", out, "--reports", folder)
+    assert result.exit_code == 1  # the bad parts
+    assert f"reports: {folder / 'index.html'}" in result.stderr
+    records = jsonl(out)
+    designed = [r for r in records if r["status"] != "error"]
+    assert len(designed) == 4 and all(r["report"].endswith("-band.html") for r in designed)
+    assert all("report" not in r for r in records if r["status"] == "error")
+    names = [r["report"] for r in designed]
+    assert len(set(names)) == len(names)  # two rectangle-2x1.json files, two reports
+    assert sorted(p.name for p in folder.iterdir()) == sorted([*names, "index.html"])
+    for r in designed:
+        page = (folder / r["report"]).read_text(encoding="utf-8")
+        assert page.startswith("<!DOCTYPE html>") and r["part"]["name"] in page
+        assert ("No feeder" in page) == (r["status"] == "infeasible")
+    index = _Links()
+    index.feed((folder / "index.html").read_text(encoding="utf-8"))
+    assert sorted(index.links) == sorted(names)
+    assert index.rows >= len(records) + 1  # a header and a row per record (and the histogram)
+    html = (folder / "index.html").read_text(encoding="utf-8")
+    assert "not valid JSON" in html and "intersects itself" in html
+    assert not [p for p in folder.iterdir() if p.name.endswith(".tmp")]
+
+
+def test_report_names_are_stable_and_distinct():
+    from feeder_opt.batch.pool import make_jobs, report_names
+
+    a, b = os.path.join("x", "bolt.json"), os.path.join("y", "bolt.json")
+    names = report_names([a, b, "nut.json", make_part(RECTANGLE, name="a <plate>/1")])
+    assert names[2:] == ["nut", "a_plate_1"] and names[0] != names[1]
+    assert all(n.startswith("bolt-") and len(n) == len("bolt-") + 8 for n in names[:2])
+    assert report_names([b, a]) == [names[1], names[0]]  # a name follows its file, not its position
+    jobs = make_jobs(["nut.json"], ("band", "fence"), True)
+    assert [j.report for j in jobs] == ["nut-band.html", "nut-fence.html"]
+    assert [j.report for j in make_jobs(["nut.json"], ("band",), False)] == [None]
+
+
+def test_a_report_that_fails_keeps_the_design_in_an_error_record(monkeypatch, tmp_path):
+    import feeder_opt.report as report
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("no ink")
+
+    monkeypatch.setattr(report, "write_report", broken)
+    job = batch_jobs._Job(0, str(MODELS / "rectangle-2x1.json"), "band", "rect-band.html")
+    record = batch_jobs._design_job(job, batch_jobs._Settings(FeederModel(), reports=str(tmp_path)))
+    assert record["status"] == "error" and record["n_fences"] == 2 and len(record["fences"]) == 2
+    assert record["error"].endswith("rectangle-2x1.json: report not written: internal error (RuntimeError: no ink)")
+    assert "report" not in record and list(tmp_path.iterdir()) == []
+
+
+def test_resume_with_reports_keeps_the_links_of_the_kept_records(tmp_path):
+    out, folder = tmp_path / "o.jsonl", tmp_path / "rep"
+    parts = [MODELS / "square.json", MODELS / "rectangle-2x1.json"]
+    assert invoke(parts[0], "--out", out, "--reports", folder).exit_code == 0
+    result = invoke(*parts, "--out", out, "--reports", folder, "--resume")
+    assert result.exit_code == 0 and "1 designed" in result.stderr
+    index = _Links()
+    index.feed((folder / "index.html").read_text(encoding="utf-8"))
+    assert sorted(index.links) == ["rectangle-2x1-band.html", "square-band.html"]
+
+
+def test_reports_folder_that_cannot_be_written_is_a_one_line_error(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    result = invoke(MODELS / "square.json", "--reports", blocker / "sub")
+    assert result.exit_code == 1
+    assert result.stderr.startswith(f"error: {blocker / 'sub'}: cannot create the report folder (")
+    assert result.stderr.count("\n") == 1
+
+
+@pytest.mark.skipif(bool(missing_browser()), reason=missing_browser() or "browser present")
+def test_index_links_open_the_reports_in_headless_chromium(tmp_path):
+    from playwright.sync_api import sync_playwright
+
+    folder = tmp_path / "rep"
+    assert invoke(MODELS / "rectangle-2x1.json", MODELS / "triangle.json", "--reports", folder).exit_code == 0
+    errors = []
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page()
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto((folder / "index.html").as_uri(), wait_until="load")
+            assert page.locator("#catalogue tbody tr").count() == 2
+            page.get_by_role("link", name="rectangle-2x1").click()
+            page.wait_for_load_state("load")
+            assert page.url.endswith("/rectangle-2x1-band.html")
+            assert page.locator("h1").inner_text() == "Fence feeder for rectangle-2x1"
+            assert page.locator("figure img").count() >= 4
+            assert page.locator("img").evaluate_all("xs => xs.every(x => x.complete && x.naturalWidth > 0)")
+        finally:
+            browser.close()
+    assert errors == []

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from conftest import MODELS, modules_loaded_by
+from conftest import CHROMIUM, CHROMIUM_ARGS, MODELS, missing_browser, modules_loaded_by
 
 from feeder_opt import FeederModel, ModelFormatError, make_part, read_part, shortest_feeder
 from feeder_opt.cli import main
@@ -33,19 +33,6 @@ from feeder_opt.report.saved import load_design
 RECT = str(MODELS / "rectangle-2x1.json")
 QUAD = str(MODELS / "quadrilateral.json")
 TRIANGLE = str(MODELS / "triangle.json")
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--no-first-run"]
-
-
-def _missing_browser() -> str:
-    try:
-        import playwright.sync_api  # noqa: F401
-    except ImportError:
-        return "the Python package playwright is not installed (.venv/bin/pip install playwright)"
-    if not Path(CHROMIUM).exists():
-        return f"{CHROMIUM} is not installed (apt-get install chromium)"
-    return ""
 
 
 def _missing_pdf() -> str:
@@ -61,7 +48,7 @@ def _missing_pdf() -> str:
     return ""
 
 
-needs_browser = pytest.mark.skipif(bool(_missing_browser()), reason=_missing_browser() or "browser present")
+needs_browser = pytest.mark.skipif(bool(missing_browser()), reason=missing_browser() or "browser present")
 needs_pdf = pytest.mark.skipif(bool(_missing_pdf()), reason=_missing_pdf() or "PDF tools present")
 
 

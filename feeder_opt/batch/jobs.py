@@ -33,6 +33,7 @@ class _Settings:
     robust: bool = False
     uncertainty: object = None
     cap: int = 50
+    reports: str | None = None  # folder for one HTML report per (part, exit model)
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,7 @@ class _Job:
     index: int  # position of the part in the input
     item: object  # a path (str) or a Part
     exit: str
+    report: str | None = None  # its report's file name inside _Settings.reports
 
     @property
     def source(self) -> str | None:
@@ -94,8 +96,8 @@ def _error_record(job: _Job, model: FeederModel, part, message: str) -> dict:
             "feasible": None, "n_fences": None, "fences": [], "final": None, "status": "error", "error": message}
 
 
-def _design_record(part: Part, model: FeederModel, settings: _Settings) -> dict:
-    """Mirror of ``feeder-opt design``: the shortest feeder, or the most robust of them."""
+def _design_record(part: Part, model: FeederModel, settings: _Settings, job: _Job) -> dict:
+    """Mirror of ``feeder-opt design``: the shortest feeder, or the most robust of them (and its report)."""
     if settings.robust:
         from ..robust import most_robust_feeder
 
@@ -105,7 +107,26 @@ def _design_record(part: Part, model: FeederModel, settings: _Settings) -> dict:
         design, robust = shortest_feeder(part, model), None
     record = design_to_json(design, robust=robust)
     record["status"] = "ok" if design.feasible else "infeasible"
+    if settings.reports is not None and job.report is not None:
+        _write_report(record, design, robust, settings.reports, job)
     return record
+
+
+def _write_report(record: dict, design, robust, folder: str, job: _Job) -> None:
+    """Write the job's HTML report; a failure makes the record an error but keeps its design."""
+    from ..report import write_report  # matplotlib and jinja2 only in batches that ask for reports
+
+    try:
+        write_report(design, os.path.join(folder, job.report), robust=robust)
+    except FeederError as e:
+        message = " ".join(str(e).split())
+    except Exception as e:  # noqa: BLE001 -- a report bug must not lose the design
+        message = f"internal error ({type(e).__name__}: {e})"
+    else:
+        record["report"] = job.report
+        return
+    record["status"] = "error"
+    record["error"] = f"{job.label}: report not written: {message}"
 
 
 class _HardTimeout(BaseException):
@@ -140,7 +161,7 @@ def _design_job(job: _Job, settings: _Settings) -> dict:
     try:
         with _hard_limit(model.time_limit):
             part = job.item if isinstance(job.item, Part) else read_part(job.item)
-            record = _design_record(part, model, settings)
+            record = _design_record(part, model, settings, job)
             json.dumps(record, allow_nan=False)  # a record that cannot be written is an error now
     except _HardTimeout as e:
         record = _error_record(job, model, part, f"{job.label}: stopped at the hard time limit ({e.args[0]:g} s)")

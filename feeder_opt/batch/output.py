@@ -10,7 +10,7 @@ import os
 import sys
 import time
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..errors import ModelFormatError
 from ..io.jsonout import write_text_atomic
@@ -19,13 +19,13 @@ from ..search.model import FeederModel
 from .jobs import (
     CSV_COLUMNS,
     STATUSES,
-    _Job,
     _MODEL_COLUMNS,
 )
 from .pool import (
     _execute,
     _prepare,
     find_part_files,
+    make_jobs,
 )
 
 
@@ -40,6 +40,7 @@ class _Entry:
     n_fences: int | None
     seconds: float | None
     line: str
+    row: dict = field(default_factory=dict)  # the record as its CSV row (strings), for the catalogue page
 
 
 def _num(x) -> str:
@@ -66,9 +67,10 @@ def _csv_text(row: dict) -> str:
 
 
 def _entry(record: dict, fmt: str) -> _Entry:
-    line = json.dumps(record, allow_nan=False) + "\n" if fmt == "jsonl" else _csv_text(_csv_row(record))
+    row = _csv_row(record)
+    line = json.dumps(record, allow_nan=False) + "\n" if fmt == "jsonl" else _csv_text(row)
     return _Entry(os.path.normpath(record["part"]["source"] or record["part"]["name"]), record["model"]["exit"],
-                  record["status"], record.get("n_fences"), record.get("seconds"), line)
+                  record["status"], record.get("n_fences"), record.get("seconds"), line, row)
 
 
 def _format_of(path: str) -> str:
@@ -92,7 +94,8 @@ def _read_jsonl(path: str, text: str, model_of) -> dict:
         if not ok:
             raise ModelFormatError(f"{path}: line {n} is not a feeder-opt batch record")
         _check_model(path, n, rec["model"], model_of(key[1]))
-        out[key] = _Entry(key[0], key[1], rec["status"], rec.get("n_fences"), rec.get("seconds"), line + "\n")
+        out[key] = _Entry(key[0], key[1], rec["status"], rec.get("n_fences"), rec.get("seconds"), line + "\n",
+                          _csv_row(rec))
     return out
 
 
@@ -107,7 +110,7 @@ def _read_csv(path: str, text: str, model_of) -> dict:
         _check_model(path, n, row, {c: _num(v) for c, v in model_of(row["exit"]).items()})
         key = (os.path.normpath(row["source"] or row["name"]), row["exit"])
         out[key] = _Entry(key[0], key[1], row["status"], int(row["n_fences"]) if row["n_fences"] else None,
-                          float(row["seconds"]) if row["seconds"] else None, _csv_text(row))
+                          float(row["seconds"]) if row["seconds"] else None, _csv_text(row), row)
     return out
 
 
@@ -187,7 +190,7 @@ class _Output:
 
 def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None, resume: bool = False,
               exits=None, workers: int | None = None, robust: bool = False, uncertainty=None, cap: int = 50,
-              checkpoint_seconds: float = 2.0, on_result=None, stream=None) -> BatchRun:
+              checkpoint_seconds: float = 2.0, on_result=None, stream=None, reports=None) -> BatchRun:
     """Design every part file under ``paths`` and write one record per (part, exit model).
 
     ``out`` ends in ``.jsonl`` or ``.csv``; without it, JSON lines go to ``stream``
@@ -197,7 +200,10 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
     With ``resume``, records already in ``out`` for these parts are kept and not
     redone; records of other parts are dropped. ``on_result(result, done, total)``
     is called once with ``result=None, done=0`` and then after each new record
-    (for a progress bar).
+    (for a progress bar). With ``reports`` (a folder, created if needed) every
+    designed part also gets an HTML report there, and ``index.html`` in it lists
+    every record with a link to its report (written at the end, also when
+    interrupted; resumed records keep the reports they had).
 
     Raises
     ------
@@ -208,12 +214,12 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
         ``out`` cannot be written.
     """
     t0 = time.perf_counter()
-    settings, exits, workers = _prepare(model, exits, workers, robust, uncertainty, cap)
     fmt = _format_of(out) if out is not None else "jsonl"
     if resume and out is None:
         raise ValueError("resume needs an output file")
+    settings, exits, workers = _prepare(model, exits, workers, robust, uncertainty, cap, reports)
     files = find_part_files(paths)
-    jobs = [_Job(i, f, e) for i, f in enumerate(files) for e in exits]
+    jobs = make_jobs(files, exits, settings.reports is not None)
     keys = [(j.item, j.exit) for j in jobs]
     existing = _read_existing(out, fmt, settings.model) if resume else {}
     output = _Output(keys, out, fmt, existing, stream or sys.stdout, checkpoint_seconds)
@@ -233,18 +239,44 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
     finally:
         output.write()
         run.entries, run.seconds = output.ordered(), time.perf_counter() - t0
+        if settings.reports is not None:
+            _write_index(run, settings, jobs, interrupted=sys.exc_info()[0] is not None)
     return run
 
 
+def _write_index(run: BatchRun, settings, jobs, *, interrupted: bool) -> None:
+    """``index.html`` in the report folder; while an exception unwinds, a failure here stays quiet."""
+    from ..report.catalogue import write_catalogue
+
+    names = {(os.path.normpath(j.source or ""), j.exit): j.report for j in jobs}
+    links = {}
+    for e in run.entries:
+        name = names.get((e.source, e.exit))
+        if name and os.path.isfile(os.path.join(settings.reports, name)):
+            links[(e.source, e.exit)] = name
+    try:
+        write_catalogue(os.path.join(settings.reports, "index.html"), run, links, settings.model,
+                        interrupted=interrupted)
+    except Exception:  # noqa: BLE001 -- never mask the interruption that is unwinding
+        if not interrupted:
+            raise
+
+
 # ----------------------------------------------------------------------------- the summary
-def _histogram(entries, exits) -> list[str]:
+def fence_histogram(entries, exits) -> tuple[list, list]:
+    """Columns (fence counts, then ``infeasible``, ``error``) and ``(exit, counts)`` per exit model."""
     counts = {e: Counter() for e in exits}
     for x in entries:
         counts.setdefault(x.exit, Counter())[x.n_fences if x.status == "ok" else x.status] += 1
     fences = sorted({k for c in counts.values() for k in c if isinstance(k, int)})
     cols = [*fences, "infeasible", "error"]
+    return cols, [(e, [counts[e][c] for c in cols]) for e in counts if counts[e]]
+
+
+def _histogram(entries, exits) -> list[str]:
+    cols, hist = fence_histogram(entries, exits)
     head = ["exit", *(str(c) for c in cols)]
-    rows = [[e, *(str(counts[e][c]) for c in cols)] for e in counts if counts[e]]
+    rows = [[e, *map(str, row)] for e, row in hist]
     widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
     fmt = lambda r: "  " + "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths)))  # noqa: E731
     return ["parts by number of fences:", fmt(head), *map(fmt, rows)]

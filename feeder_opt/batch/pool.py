@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import multiprocessing
 import os
+import re
 import signal
-from collections import deque
+from collections import Counter, deque
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
@@ -197,15 +199,68 @@ def default_workers() -> int:
     return os.cpu_count() or 1
 
 
-def _prepare(model, exits, workers, robust, uncertainty, cap):
+def _prepare(model, exits, workers, robust, uncertainty, cap, reports=None):
     model = model or FeederModel()
     if workers is not None and not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
-    return _Settings(model, bool(robust), uncertainty, cap), _exits(exits, model), workers or default_workers()
+    if reports is not None:
+        reports = prepare_report_folder(reports)
+    settings = _Settings(model, bool(robust), uncertainty, cap, reports)
+    return settings, _exits(exits, model), workers or default_workers()
+
+
+def prepare_report_folder(folder) -> str:
+    """Create the report folder (and its parents) if needed; it must be writable.
+
+    Raises
+    ------
+    OutputError
+        It cannot be created or written (names the folder and the reason).
+    """
+    from ..io.jsonout import OutputError
+
+    folder = os.fspath(folder)
+    try:
+        os.makedirs(folder, exist_ok=True)
+    except OSError as e:
+        raise OutputError(f"{folder}: cannot create the report folder ({e.strerror or e})") from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OutputError(f"{folder}: the report folder is not writable")
+    return folder
+
+
+def _safe_name(text: str) -> str:
+    name = re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("._") or "part"
+    return name[:80]
+
+
+def report_names(items) -> list[str]:
+    """A distinct, stable file-name stem per input item: the file's (or part's) name.
+
+    Stems that collide (``a/bolt.json`` and ``b/bolt.json``) get a short hash of
+    the normalised path, so a resumed batch names every part's report as before.
+    """
+    stems = [_safe_name(os.path.splitext(os.path.basename(x))[0]) if not isinstance(x, Part)
+             else _safe_name(x.name) for x in items]
+    count = Counter(stems)
+    out = []
+    for i, (x, stem) in enumerate(zip(items, stems)):
+        if count[stem] > 1:
+            key = os.path.normpath(x) if not isinstance(x, Part) else f"{i}:{x.label}"
+            stem = f"{stem}-{hashlib.sha1(key.encode('utf-8')).hexdigest()[:8]}"
+        out.append(stem)
+    return out
+
+
+def make_jobs(items, exits, reports: bool) -> list[_Job]:
+    """One job per (item, exit model), in input order; with ``reports``, each names its report file."""
+    names = report_names(items) if reports else None
+    return [_Job(i, item, e, f"{names[i]}-{e}.html" if names else None)
+            for i, item in enumerate(items) for e in exits]
 
 
 def design_many(paths_or_parts, model: FeederModel | None = None, *, exits=None, workers: int | None = None,
-                robust: bool = False, uncertainty=None, cap: int = 50):
+                robust: bool = False, uncertainty=None, cap: int = 50, reports=None):
     """Design many parts in parallel; yield a :class:`BatchResult` per (part, exit model) as each completes.
 
     Parameters
@@ -220,12 +275,15 @@ def design_many(paths_or_parts, model: FeederModel | None = None, *, exits=None,
         Worker processes (default: every core).
     robust, uncertainty, cap
         As ``feeder-opt design --robust``: the most robust of at most ``cap`` shortest designs.
+    reports : str or PathLike, optional
+        A folder (created if needed): each designed part also gets an HTML report
+        there, named in the record's ``"report"`` key (see :func:`report_names`).
 
     Results come in completion order; ``BatchResult.index`` is the part's input
     position. Closing the generator early stops the workers.
     """
-    settings, exits, workers = _prepare(model, exits, workers, robust, uncertainty, cap)
-    jobs = [_Job(i, item, e) for i, item in enumerate(_items(paths_or_parts)) for e in exits]
+    settings, exits, workers = _prepare(model, exits, workers, robust, uncertainty, cap, reports)
+    jobs = make_jobs(_items(paths_or_parts), exits, settings.reports is not None)
     return _execute(jobs, settings, max(1, min(workers, len(jobs))))
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
 import sys
 import threading
@@ -41,6 +42,8 @@ def batch_options():
                      help=f"Worker processes (default: all cores, here {default_workers()})."),
         click.option("--resume", is_flag=True,
                      help="Keep the records already in --out and design only the parts missing from it."),
+        click.option("--reports", "reports", type=click.Path(file_okay=False), default=None, metavar="DIR",
+                     help="Also write an HTML report per designed part into DIR, and DIR/index.html listing all."),
     )
 
 
@@ -102,7 +105,7 @@ def _sigterm_interrupts():
 @click.option("--checkpoint-seconds", "checkpoint_seconds", type=click.FloatRange(min=0), default=2.0,
               hidden=True, help="Rewrite --out at least this often (seconds).")
 @report_errors
-def command(paths, out, workers, resume, friction, angles, angle_step, exit_model, max_fences, time_limit,
+def command(paths, out, workers, resume, reports, friction, angles, angle_step, exit_model, max_fences, time_limit,
             robust, friction_range, com_radius, prefer, cap, checkpoint_seconds):
     """Design every part file under PATH... (folders are searched recursively).
 
@@ -111,7 +114,8 @@ def command(paths, out, workers, resume, friction, angles, angle_step, exit_mode
     hits --time-limit or kills its worker is an error record; the others are
     kept. --out is rewritten atomically every few seconds, so an interrupted
     run (Ctrl-C, SIGTERM, a crash) leaves a valid file that --resume continues.
-    Progress and the summary go to stderr.
+    Progress and the summary go to stderr. --reports DIR adds an HTML report
+    per designed part (named in the record's "report") and DIR/index.html.
 
     Exit codes: 0 every part processed without error (infeasible parts
     included), 1 some record is an error or the input is invalid, 2 usage
@@ -135,12 +139,14 @@ def command(paths, out, workers, resume, friction, angles, angle_step, exit_mode
         try:
             run = run_batch(paths, model, out=out, resume=resume, exits=exit_model, workers=workers,
                             robust=robust, uncertainty=unc, cap=cap, checkpoint_seconds=checkpoint_seconds,
-                            on_result=on_result, stream=sys.stdout)
+                            on_result=on_result, stream=sys.stdout, reports=reports)
         except KeyboardInterrupt:
             where = f"; the records so far are in {out}, continue with --resume" if out else ""
             click.echo(f"interrupted{where}", err=True)
             exit_with(EXIT_INTERRUPTED)
     for line in summary_lines(run):
         click.echo(line, err=True)
+    if reports is not None:
+        click.echo(f"reports: {os.path.join(reports, 'index.html')}", err=True)
     exit_with(EXIT_OK if run.exit_code == 0 else EXIT_INVALID)
 

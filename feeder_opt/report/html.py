@@ -21,7 +21,7 @@ REPORT_SUFFIXES = (".html", ".pdf")
 TEMPLATE = "report.html.j2"
 
 
-def _environment():
+def environment():
     import jinja2
 
     return jinja2.Environment(
@@ -50,7 +50,7 @@ def render_html(design, robust=None, *, origin: str | None = None) -> str:
 
     figures = design_figures(design, robust)
     context = report_context(design, robust, figures=figures, origin=origin)
-    return _environment().get_template(TEMPLATE).render(**context)
+    return environment().get_template(TEMPLATE).render(**context)
 
 
 def _check_suffix(path: str) -> str:
