@@ -41,7 +41,7 @@ import numpy as np
 from .constants import tol
 from .errors import SolverError, VerificationError
 from .geometry.angles import wrap180
-from .geometry.polygon import make_part
+from .geometry.polygon import make_part, normal_asymmetry_deg
 from .mechanics.exits import trailing_exterior
 from .mechanics.push import friction_angle, push_function
 from .search.design import FeederDesign, Fence, design_from_fences, shortest_feeders
@@ -366,14 +366,16 @@ def _verify_robust(design: FeederDesign, margin: float, unc: Uncertainty, rng) -
     if unc.com_radius > 0:
         for a in np.linspace(0, 2 * np.pi, 8, endpoint=False):
             coms.append(part.com + unc.com_radius * np.array([np.cos(a), np.sin(a)]))
+    # a part symmetric only to within a loose symmetry_tol keeps that much spread in its normals
+    period_tol = 1e-6 + part.symmetry * normal_asymmetry_deg(part)
     for c in coms:
         p = part if c is part.com else make_part(part.vertices, com=c, holes=part.holes, name=part.name,
-                                                 source=part.source)
+                                                 source=part.source, symmetry_tol=part.symmetry_tol)
         for mu in mus:
             for d in shifts:
                 fences = [float(g + s) for g, s in zip(x, d)]
                 try:
-                    verify_design(p, mu, model.exit, fences, period=period)
+                    verify_design(p, mu, model.exit, fences, period=period, period_tol=period_tol)
                 except VerificationError as e:
                     raise VerificationError(
                         f"{part.label}: tuned design fails at angles {np.round(fences, 6).tolist()}, "

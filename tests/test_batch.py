@@ -177,7 +177,7 @@ def test_time_limit_is_an_error_record_and_the_rest_is_kept(tmp_path):
 def test_hard_limit_stops_a_part_outside_the_search(monkeypatch):
     monkeypatch.setattr(batch_jobs, "_IN_WORKER", True)  # the alarm is armed in workers only
     monkeypatch.setattr(batch_jobs, "HARD_LIMIT_GRACE", 0.0)
-    monkeypatch.setattr(batch_jobs, "read_part", lambda path: time.sleep(5))
+    monkeypatch.setattr(batch_jobs, "read_part", lambda path, **kw: time.sleep(5))
     t0 = time.perf_counter()
     job, settings = batch_jobs._Job(0, "slow.json", "band"), batch_jobs._Settings(FeederModel(time_limit=0.05))
     record = batch_jobs._design_job(job, settings)

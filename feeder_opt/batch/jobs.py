@@ -20,8 +20,8 @@ from ..search.model import FeederModel
 STATUSES = ("ok", "infeasible", "error")
 CSV_COLUMNS = ("source", "name", "exit", "status", "n_fences", "angles_deg", "final_orientation_deg",
                "margin_deg", "seconds", "error", "reason", "friction", "angle_min_deg", "angle_max_deg",
-               "angle_step_deg", "max_fences")
-_MODEL_COLUMNS = CSV_COLUMNS[-5:]
+               "angle_step_deg", "max_fences", "symmetry_tol")
+_MODEL_COLUMNS = ("friction", "angle_min_deg", "angle_max_deg", "angle_step_deg", "max_fences")
 HARD_LIMIT_FACTOR, HARD_LIMIT_GRACE = 2.0, 10.0  # a worker's own alarm: 2 x time limit + 10 s
 _IN_WORKER = False
 
@@ -34,6 +34,7 @@ class _Settings:
     uncertainty: object = None
     cap: int = 50
     reports: str | None = None  # folder for one HTML report per (part, exit model)
+    symmetry_tol: float | None = None  # for part files (see make_part); None: MODEL.md's
 
 
 @dataclass(frozen=True)
@@ -160,7 +161,7 @@ def _design_job(job: _Job, settings: _Settings) -> dict:
     part = None
     try:
         with _hard_limit(model.time_limit):
-            part = job.item if isinstance(job.item, Part) else read_part(job.item)
+            part = job.item if isinstance(job.item, Part) else read_part(job.item, symmetry_tol=settings.symmetry_tol)
             record = _design_record(part, model, settings, job)
             json.dumps(record, allow_nan=False)  # a record that cannot be written is an error now
     except _HardTimeout as e:

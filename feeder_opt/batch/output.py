@@ -12,6 +12,7 @@ import time
 from collections import Counter
 from dataclasses import dataclass, field
 
+from ..constants import tol
 from ..errors import ModelFormatError
 from ..io.jsonout import write_text_atomic
 from ..mechanics.exits import EXIT_MODELS
@@ -57,6 +58,7 @@ def _csv_row(record: dict) -> dict:
            "seconds": _num(record.get("seconds")), "error": record.get("error") or "",
            "reason": record.get("reason") or ""}
     row.update({c: _num(model.get(c)) for c in _MODEL_COLUMNS})
+    row["symmetry_tol"] = _num(part.get("symmetry_tol"))
     return row
 
 
@@ -80,7 +82,7 @@ def _format_of(path: str) -> str:
     return ext[1:]
 
 
-def _read_jsonl(path: str, text: str, model_of) -> dict:
+def _read_jsonl(path: str, text: str, model_of, symmetry_tol: float) -> dict:
     out = {}
     for n, line in enumerate(text.splitlines(), 1):
         if not line.strip():
@@ -94,12 +96,13 @@ def _read_jsonl(path: str, text: str, model_of) -> dict:
         if not ok:
             raise ModelFormatError(f"{path}: line {n} is not a feeder-opt batch record")
         _check_model(path, n, rec["model"], model_of(key[1]))
+        _check_symmetry(path, n, rec["part"].get("symmetry_tol"), symmetry_tol)
         out[key] = _Entry(key[0], key[1], rec["status"], rec.get("n_fences"), rec.get("seconds"), line + "\n",
                           _csv_row(rec))
     return out
 
 
-def _read_csv(path: str, text: str, model_of) -> dict:
+def _read_csv(path: str, text: str, model_of, symmetry_tol: float) -> dict:
     rows = csv.DictReader(io.StringIO(text))
     if tuple(rows.fieldnames or ()) != CSV_COLUMNS:
         raise ModelFormatError(f"{path}: not a feeder-opt batch CSV, expected the header {','.join(CSV_COLUMNS)}")
@@ -108,6 +111,7 @@ def _read_csv(path: str, text: str, model_of) -> dict:
         if row["status"] not in STATUSES or None in row.values():
             raise ModelFormatError(f"{path}: line {n} is not a feeder-opt batch record")
         _check_model(path, n, row, {c: _num(v) for c, v in model_of(row["exit"]).items()})
+        _check_symmetry(path, n, float(row["symmetry_tol"]) if row["symmetry_tol"] else None, symmetry_tol)
         key = (os.path.normpath(row["source"] or row["name"]), row["exit"])
         out[key] = _Entry(key[0], key[1], row["status"], int(row["n_fences"]) if row["n_fences"] else None,
                           float(row["seconds"]) if row["seconds"] else None, _csv_text(row), row)
@@ -121,7 +125,14 @@ def _check_model(path: str, n: int, got: dict, want: dict) -> None:
                                    f"run without --resume to start afresh")
 
 
-def _read_existing(path: str, fmt: str, model: FeederModel) -> dict:
+def _check_symmetry(path: str, n: int, got: float | None, want: float) -> None:
+    """A record of a part (error records of unreadable files have none) made with another --symmetry-tol."""
+    if got is not None and got != want:
+        raise ModelFormatError(f"{path}: line {n} was designed with symmetry_tol {got:g}, not {want:g}; "
+                               f"run without --resume to start afresh")
+
+
+def _read_existing(path: str, fmt: str, model: FeederModel, symmetry_tol: float) -> dict:
     try:
         with open(path, encoding="utf-8", newline="") as fh:
             text = fh.read()
@@ -130,7 +141,7 @@ def _read_existing(path: str, fmt: str, model: FeederModel) -> dict:
     except (OSError, UnicodeDecodeError) as e:
         raise ModelFormatError(f"{path}: cannot read ({getattr(e, 'strerror', None) or e})") from None
     model_of = lambda e: model.replace(exit=e).to_json() if e in EXIT_MODELS else {"exit": None}  # noqa: E731
-    return (_read_jsonl if fmt == "jsonl" else _read_csv)(path, text, model_of)
+    return (_read_jsonl if fmt == "jsonl" else _read_csv)(path, text, model_of, symmetry_tol)
 
 
 # ----------------------------------------------------------------------------- the batch
@@ -190,7 +201,8 @@ class _Output:
 
 def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None, resume: bool = False,
               exits=None, workers: int | None = None, robust: bool = False, uncertainty=None, cap: int = 50,
-              checkpoint_seconds: float = 2.0, on_result=None, stream=None, reports=None) -> BatchRun:
+              checkpoint_seconds: float = 2.0, on_result=None, stream=None, reports=None,
+              symmetry_tol: float | None = None) -> BatchRun:
     """Design every part file under ``paths`` and write one record per (part, exit model).
 
     ``out`` ends in ``.jsonl`` or ``.csv``; without it, JSON lines go to ``stream``
@@ -203,7 +215,8 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
     (for a progress bar). With ``reports`` (a folder, created if needed) every
     designed part also gets an HTML report there, and ``index.html`` in it lists
     every record with a link to its report (written at the end, also when
-    interrupted; resumed records keep the reports they had).
+    interrupted; resumed records keep the reports they had). ``symmetry_tol``
+    is that of :func:`~feeder_opt.make_part` for every part.
 
     Raises
     ------
@@ -217,11 +230,12 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
     fmt = _format_of(out) if out is not None else "jsonl"
     if resume and out is None:
         raise ValueError("resume needs an output file")
-    settings, exits, workers = _prepare(model, exits, workers, robust, uncertainty, cap, reports)
+    settings, exits, workers = _prepare(model, exits, workers, robust, uncertainty, cap, reports, symmetry_tol)
     files = find_part_files(paths)
     jobs = make_jobs(files, exits, settings.reports is not None)
     keys = [(j.item, j.exit) for j in jobs]
-    existing = _read_existing(out, fmt, settings.model) if resume else {}
+    sym = tol.symmetry_rel if settings.symmetry_tol is None else settings.symmetry_tol
+    existing = _read_existing(out, fmt, settings.model, sym) if resume else {}
     output = _Output(keys, out, fmt, existing, stream or sys.stdout, checkpoint_seconds)
     todo = [j for j, k in zip(jobs, keys) if k not in output.entries]
     run = BatchRun([], skipped=len(jobs) - len(todo), dropped=len(set(existing) - set(keys)),

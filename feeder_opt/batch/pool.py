@@ -12,7 +12,7 @@ from collections import Counter, deque
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
-from ..geometry.polygon import Part
+from ..geometry.polygon import MAX_SYMMETRY_TOL, Part
 from ..io.parts import SUPPORTED_SUFFIXES
 from ..mechanics.exits import EXIT_MODELS
 from ..search.model import FeederModel
@@ -199,13 +199,16 @@ def default_workers() -> int:
     return os.cpu_count() or 1
 
 
-def _prepare(model, exits, workers, robust, uncertainty, cap, reports=None):
+def _prepare(model, exits, workers, robust, uncertainty, cap, reports=None, symmetry_tol=None):
     model = model or FeederModel()
     if workers is not None and not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
+    if symmetry_tol is not None and not (0 < symmetry_tol <= MAX_SYMMETRY_TOL):
+        raise ValueError(f"symmetry tolerance must be in (0, {MAX_SYMMETRY_TOL:g}], got {symmetry_tol!r}")
     if reports is not None:
         reports = prepare_report_folder(reports)
-    settings = _Settings(model, bool(robust), uncertainty, cap, reports)
+    settings = _Settings(model, bool(robust), uncertainty, cap, reports,
+                         None if symmetry_tol is None else float(symmetry_tol))
     return settings, _exits(exits, model), workers or default_workers()
 
 
@@ -260,7 +263,7 @@ def make_jobs(items, exits, reports: bool) -> list[_Job]:
 
 
 def design_many(paths_or_parts, model: FeederModel | None = None, *, exits=None, workers: int | None = None,
-                robust: bool = False, uncertainty=None, cap: int = 50, reports=None):
+                robust: bool = False, uncertainty=None, cap: int = 50, reports=None, symmetry_tol=None):
     """Design many parts in parallel; yield a :class:`BatchResult` per (part, exit model) as each completes.
 
     Parameters
@@ -278,11 +281,14 @@ def design_many(paths_or_parts, model: FeederModel | None = None, *, exits=None,
     reports : str or PathLike, optional
         A folder (created if needed): each designed part also gets an HTML report
         there, named in the record's ``"report"`` key (see :func:`report_names`).
+    symmetry_tol : float, optional
+        For part files: the symmetry tolerance of :func:`~feeder_opt.make_part`
+        (parts given as :class:`~feeder_opt.Part` keep their own).
 
     Results come in completion order; ``BatchResult.index`` is the part's input
     position. Closing the generator early stops the workers.
     """
-    settings, exits, workers = _prepare(model, exits, workers, robust, uncertainty, cap, reports)
+    settings, exits, workers = _prepare(model, exits, workers, robust, uncertainty, cap, reports, symmetry_tol)
     jobs = make_jobs(_items(paths_or_parts), exits, settings.reports is not None)
     return _execute(jobs, settings, max(1, min(workers, len(jobs))))
 

@@ -18,7 +18,8 @@ from ..io.parts import SUPPORTED_SUFFIXES
 from ..mechanics.exits import EXIT_MODELS
 from . import EXIT_INVALID, EXIT_OK, exit_with, report_errors
 from .design import build_model, build_uncertainty, robust_options
-from .options import angle_step_option, angles_option, compose, friction_option, max_fences_option
+from .options import (angle_step_option, angles_option, compose, friction_option, max_fences_option,
+                      symmetry_tol_option)
 
 __all__ = ["command", "DEFAULT_TIME_LIMIT", "EXIT_INTERRUPTED"]
 
@@ -52,7 +53,7 @@ def _model_options():
         friction_option(), angles_option(), angle_step_option(),
         click.option("--exit", "exit_model", type=click.Choice((*EXIT_MODELS, "all")), default="band",
                      show_default=True, help="Exit model: band, belt, fence, or all (one record per model)."),
-        max_fences_option(),
+        max_fences_option(), symmetry_tol_option(),
         click.option("--time-limit", "time_limit", type=click.FloatRange(min=0, min_open=True),
                      default=DEFAULT_TIME_LIMIT, show_default=True, metavar="SECONDS",
                      help="Per part and exit model: stop its search after this long (an error record)."),
@@ -105,8 +106,8 @@ def _sigterm_interrupts():
 @click.option("--checkpoint-seconds", "checkpoint_seconds", type=click.FloatRange(min=0), default=2.0,
               hidden=True, help="Rewrite --out at least this often (seconds).")
 @report_errors
-def command(paths, out, workers, resume, reports, friction, angles, angle_step, exit_model, max_fences, time_limit,
-            robust, friction_range, com_radius, prefer, cap, checkpoint_seconds):
+def command(paths, out, workers, resume, reports, friction, angles, angle_step, exit_model, max_fences,
+            symmetry_tol, time_limit, robust, friction_range, com_radius, prefer, cap, checkpoint_seconds):
     """Design every part file under PATH... (folders are searched recursively).
 
     One record per part and exit model, in path order: the design JSON plus
@@ -139,7 +140,7 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
         try:
             run = run_batch(paths, model, out=out, resume=resume, exits=exit_model, workers=workers,
                             robust=robust, uncertainty=unc, cap=cap, checkpoint_seconds=checkpoint_seconds,
-                            on_result=on_result, stream=sys.stdout, reports=reports)
+                            on_result=on_result, stream=sys.stdout, reports=reports, symmetry_tol=symmetry_tol)
         except KeyboardInterrupt:
             where = f"; the records so far are in {out}, continue with --resume" if out else ""
             click.echo(f"interrupted{where}", err=True)

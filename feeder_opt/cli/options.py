@@ -24,6 +24,8 @@ import math
 
 import click
 
+from ..constants import tol
+from ..geometry.polygon import MAX_SYMMETRY_TOL
 from ..mechanics.exits import EXIT_MODELS
 
 __all__ = [
@@ -34,6 +36,7 @@ __all__ = [
     "DEFAULT_MAX_FENCES",
     "AngleRange",
     "friction_option",
+    "symmetry_tol_option",
     "json_option",
     "angles_option",
     "angle_step_option",
@@ -107,6 +110,17 @@ def friction_option(default: float = DEFAULT_FRICTION):
         "--friction", "friction", type=float, default=default, show_default=True, metavar="MU",
         callback=lambda ctx, p, v: _finite(v, p, ctx, what="friction", low=0.0),
         help="Coefficient of friction between part and fence (mu >= 0).",
+    )
+
+
+def symmetry_tol_option():
+    """``--symmetry-tol REL``: relative tolerance of the symmetry test (MODEL.md: 1e-9)."""
+    return click.option(
+        "--symmetry-tol", "symmetry_tol", type=float, default=tol.symmetry_rel, show_default=True, metavar="REL",
+        callback=lambda ctx, p, v: _finite(v, p, ctx, what="symmetry tolerance", low=0.0, low_ok=False,
+                                           high=MAX_SYMMETRY_TOL),
+        help="Treat the hull as s-fold symmetric when every vertex is within REL x its radius of a rotated "
+             "one (e.g. 1e-5 for coordinates rounded to 4 decimals); the hull is then symmetrised.",
     )
 
 

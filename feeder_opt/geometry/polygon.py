@@ -23,7 +23,9 @@ from ..constants import tol
 from ..errors import InvalidPartError
 from .angles import angle_of, wrap180, wrap360
 
-__all__ = ["Part", "HullGeometry", "make_part", "hull_geometry"]
+__all__ = ["Part", "HullGeometry", "make_part", "hull_geometry", "normal_asymmetry_deg", "MAX_SYMMETRY_TOL"]
+
+MAX_SYMMETRY_TOL = 0.01  # a looser "symmetry" would symmetrise a part that is visibly not
 
 
 def _readonly(a, dtype=float) -> np.ndarray:
@@ -59,6 +61,9 @@ class Part:
         The file it was read from.
     com_given : bool
         Whether ``com`` came from the file (else it is the area centroid).
+    description : str
+    symmetry_tol : float
+        The relative tolerance the symmetry orders were found with (MODEL.md: 1e-9).
     """
 
     name: str
@@ -72,6 +77,7 @@ class Part:
     source: str | None = None
     com_given: bool = False
     description: str = ""
+    symmetry_tol: float = tol.symmetry_rel
 
     def __eq__(self, other):
         if not isinstance(other, Part):
@@ -135,6 +141,25 @@ class HullGeometry:
     def radius(self) -> float:
         """Radius ``a`` of the smallest disk about the centre of mass enclosing the part."""
         return float(self.rho.max())
+
+
+def normal_asymmetry_deg(part: Part) -> float:
+    """How far the raw hull's edge normals are from repeating every ``360/s`` degrees (0 when exact).
+
+    The largest ``|eta[j + m/s] - eta[j] - 360/s|`` over the hull's edges: a
+    part found ``s``-fold symmetric with a loose ``symmetry_tol`` is symmetric
+    only to within this. (Normals do not depend on the centre of mass.)
+
+    >>> normal_asymmetry_deg(make_part([[0, 0], [2, 0], [2, 1], [0, 1]]))
+    0.0
+    """
+    s = part.symmetry
+    if s == 1:
+        return 0.0
+    d = np.roll(part.hull, -1, axis=0) - part.hull
+    eta = angle_of(np.stack([d[:, 1], -d[:, 0]], axis=1))
+    k = len(eta) // s
+    return float(np.abs(wrap180(np.roll(eta, -k) - eta - 360.0 / s)).max())
 
 
 def hull_geometry(part: Part) -> HullGeometry:
@@ -234,30 +259,31 @@ def _rot(q: np.ndarray, deg_: float) -> np.ndarray:
     return q @ np.array([[c, s], [-s, c]])
 
 
-def _hull_symmetry(q: np.ndarray) -> int:
+def _hull_symmetry(q: np.ndarray, rel: float) -> int:
     m = len(q)
     scale = float(np.hypot(q[:, 0], q[:, 1]).max())
     for s in range(m, 1, -1):
         if m % s:
             continue
         k = m // s
-        if np.abs(_rot(q, 360.0 / s) - np.roll(q, -k, axis=0)).max() <= tol.symmetry_rel * scale:
+        if np.abs(_rot(q, 360.0 / s) - np.roll(q, -k, axis=0)).max() <= rel * scale:
             return s
     return 1
 
 
-def _part_symmetry(poly: Polygon, com: np.ndarray, s: int, scale: float) -> int:
+def _part_symmetry(poly: Polygon, com: np.ndarray, s: int, scale: float, rel: float) -> int:
+    rel = max(rel, 1e3 * tol.symmetry_rel)  # GEOS rotates in floating point: 1e3 x MODEL.md's margin at least
     for sp in range(s, 1, -1):
         if s % sp:
             continue
         rotated = shapely.affinity.rotate(poly, 360.0 / sp, origin=tuple(com))
-        if shapely.hausdorff_distance(rotated.boundary, poly.boundary) <= 1e3 * tol.symmetry_rel * scale:
+        if shapely.hausdorff_distance(rotated.boundary, poly.boundary) <= rel * scale:
             return sp
     return 1
 
 
 def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = "mm",
-              source: str | None = None, description: str = "") -> Part:
+              source: str | None = None, description: str = "", symmetry_tol: float | None = None) -> Part:
     """Validate an outline and build a :class:`Part`.
 
     Parameters
@@ -268,11 +294,20 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
         Centre of mass; default the area centroid (holes subtracted).
     holes : sequence of array_like
     name, units, source, description : str
+    symmetry_tol : float, optional
+        Relative tolerance of the symmetry test (default MODEL.md's 1e-9): the
+        hull is ``s``-fold symmetric when every vertex lies within this fraction
+        of the part's radius of a rotated one. A looser value (say 1e-5 for
+        coordinates rounded to 4 decimals) treats a nearly symmetric part as
+        symmetric: its hull geometry is then symmetrised exactly, which moves
+        it by at most that fraction of its radius.
 
     Raises
     ------
     InvalidPartError
         With a one-line message naming ``source`` (or the name) and the problem.
+    ValueError
+        ``symmetry_tol`` is not in (0, 0.01].
 
     Examples
     --------
@@ -282,6 +317,9 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
     feeder_opt.errors.InvalidPartError: bowtie.json: outline intersects itself near (0.5, 0.5)
     """
     label = source or name or "<part>"
+    rel = tol.symmetry_rel if symmetry_tol is None else float(symmetry_tol)
+    if not (0 < rel <= MAX_SYMMETRY_TOL):
+        raise ValueError(f"symmetry tolerance must be in (0, {MAX_SYMMETRY_TOL:g}], got {symmetry_tol!r}")
     outline = _clean_ring(vertices, label, "outline")
     rings = [_clean_ring(h, label, f"hole {i}") for i, h in enumerate(holes)]
     shell = Polygon(outline)
@@ -319,13 +357,13 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
     inside = hull_poly.contains(Point(com_arr)) and hull_poly.exterior.distance(Point(com_arr)) > 1e-9 * size
     if not inside:
         raise _fail(label, f"centre of mass ({com_arr[0]:.6g}, {com_arr[1]:.6g}) is not strictly inside the convex hull")
-    s = _hull_symmetry(hull - com_arr)
+    s = _hull_symmetry(hull - com_arr, rel)
     if s == 1 or (not rings and len(outline) == len(hull)):
         sp = s  # a convex outline without holes is its own hull (skips an O(n^2) Hausdorff distance)
     else:
-        sp = _part_symmetry(poly, com_arr, s, size)
+        sp = _part_symmetry(poly, com_arr, s, size, rel)
     return Part(
         name=name, vertices=_readonly(outline), holes=tuple(_readonly(r) for r in rings),
         com=_readonly(com_arr), hull=_readonly(hull), symmetry=s, part_symmetry=sp,
-        units=units, source=source, com_given=given, description=description,
+        units=units, source=source, com_given=given, description=description, symmetry_tol=rel,
     )

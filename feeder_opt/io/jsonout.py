@@ -77,13 +77,15 @@ def _part_object(part: Part, left_deg, right_deg) -> dict:
         "stable_edges_deg": {"left": _angles(left_deg), "right": _angles(right_deg)},
         "part_symmetry": int(part.part_symmetry),
         "com_given": bool(part.com_given),
+        "symmetry_tol": float(part.symmetry_tol),
     }
 
 
 def part_json(part: Part, mu: float) -> dict:
     """CONTRACTS.md's design-JSON ``part`` object for ``part`` under fence friction ``mu``.
 
-    Adds ``part_symmetry`` (``s'``) and ``com_given`` to the contract's fields.
+    Adds ``part_symmetry`` (``s'``), ``com_given`` and ``symmetry_tol`` (the
+    tolerance the symmetry was found with) to the contract's fields.
     """
     left = push_function(part, +1, mu).stable_edges_deg()
     right = push_function(part, -1, mu).stable_edges_deg()

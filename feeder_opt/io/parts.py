@@ -42,8 +42,8 @@ def _points(value, label: str, key: str) -> list:
     return value
 
 
-def part_from_dict(data, *, source: str | None = None) -> Part:
-    """Build a part from the decoded JSON object of a part file."""
+def part_from_dict(data, *, source: str | None = None, symmetry_tol: float | None = None) -> Part:
+    """Build a part from the decoded JSON object of a part file (``symmetry_tol``: see :func:`make_part`)."""
     label = source or "<part>"
     if not isinstance(data, dict):
         raise ModelFormatError(f"{label}: a part file must hold a JSON object, got {_type_name(data)}")
@@ -69,11 +69,12 @@ def part_from_dict(data, *, source: str | None = None) -> Part:
     return make_part(
         vertices, com=com, holes=holes, name=data.get("name", default_name),
         units=data.get("units", "mm"), source=source, description=data.get("description", ""),
+        symmetry_tol=symmetry_tol,
     )
 
 
-def read_part(path) -> Part:
-    """Read a part file (format by extension).
+def read_part(path, *, symmetry_tol: float | None = None) -> Part:
+    """Read a part file (format by extension); ``symmetry_tol`` as in :func:`make_part`.
 
     Raises
     ------
@@ -87,4 +88,4 @@ def read_part(path) -> Part:
     if ext not in SUPPORTED_SUFFIXES:
         raise ModelFormatError(f"{label}: unsupported part format '{ext or '(none)'}', must be one of {', '.join(SUPPORTED_SUFFIXES)}")
     data = read_json_file(label, "a part file")
-    return part_from_dict(data, source=label)
+    return part_from_dict(data, source=label, symmetry_tol=symmetry_tol)

@@ -20,6 +20,7 @@ from dataclasses import replace
 from numbers import Real
 
 from ..errors import ModelFormatError, VerificationError
+from ..geometry.polygon import MAX_SYMMETRY_TOL
 from ..io.design_json import DESIGN_SCHEMA
 from ..io.jsonin import read_json_file
 from ..io.parts import read_part
@@ -103,7 +104,10 @@ def _part(doc: _Doc):
     found = next((c for c in candidates if os.path.isfile(c)), None)
     if found is None:
         doc.fail(f"part file '{source}' (part.source) not found")
-    part = read_part(found)
+    sym = doc.get(p, "symmetry_tol", "part.symmetry_tol", Real, optional=True)
+    if sym is not None and not 0 < sym <= MAX_SYMMETRY_TOL:
+        doc.fail(f"'part.symmetry_tol' must be in (0, {MAX_SYMMETRY_TOL:g}], got {sym!r}")
+    part = read_part(found, symmetry_tol=sym)
     com = doc.get(p, "com", "part.com", list, optional=True)
     n = doc.get(p, "n_vertices", "part.n_vertices", int, optional=True)
     scale = float(part.geometry.radius)

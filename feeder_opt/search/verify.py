@@ -86,12 +86,14 @@ def _sample_arc(pf_next, lo: float, hi: float, n: int) -> np.ndarray:
 
 
 def verify_design(part: Part, mu: float, exit: str, fences, *, n_samples: int = 7200,
-                  band_samples: int = 64, period: float | None = None) -> set[int]:
+                  band_samples: int = 64, period: float | None = None, period_tol: float = 1e-6) -> set[int]:
     """Push a dense set of orientations through ``fences``; return the final classes.
 
     ``period`` compares final edges by their normals modulo that angle instead
     of the part's own symmetry (a part whose centre of mass was perturbed off
-    its symmetric hull's centre).
+    its symmetric hull's centre); normals within ``period_tol`` degrees count as
+    one (a hull found symmetric with a loose ``symmetry_tol`` is symmetric only
+    to within its :func:`~feeder_opt.geometry.polygon.normal_asymmetry_deg`).
 
     Raises
     ------
@@ -127,7 +129,7 @@ def verify_design(part: Part, mu: float, exit: str, fences, *, n_samples: int = 
     if period is not None:
         normals = np.mod(pf.eta[sorted(current)], period)
         spread = np.abs(wrap180((normals - normals[0]) * (360.0 / period))) * (period / 360.0)
-        classes = {0} if spread.max() < 1e-6 else set(range(len(current)))
+        classes = {0} if spread.max() < period_tol else set(range(len(current)))
     if len(classes) != 1:
         raise VerificationError(
             f"{part.label}: design {fences} leaves {len(classes)} possible edges up to symmetry, not one")
