@@ -80,7 +80,7 @@ def test_cli_design_analyze_and_saved_report(hex_file, tmp_path):
     assert doc["n_fences"] == 1 and doc["part"]["symmetry"] == 6 and doc["part"]["symmetry_tol"] == LOOSE
     r = runner.invoke(main, ["report", str(saved), "--out", str(tmp_path / "r.html")])  # re-read at 1e-5
     assert r.exit_code == 0, r.stderr
-    assert "hull 6-fold" in (tmp_path / "r.html").read_text(encoding="utf-8")
+    assert "hull 6-fold, part 6-fold (found with --symmetry-tol 1e-05" in (tmp_path / "r.html").read_text(encoding="utf-8")
     r = runner.invoke(main, ["analyze", str(hex_file), "--symmetry-tol", "1e-5", "--json", "-"])
     assert r.exit_code == 0 and json.loads(r.stdout)["part"]["symmetry"] == 6
     for bad in ("0", "0.5"):

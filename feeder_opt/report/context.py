@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import re
 
+from ..constants import tol
 from ..errors import SearchLimitError
 from ..geometry.angles import wrap360
 from ..mechanics.exits import EXIT_MODELS
@@ -88,7 +89,9 @@ def _part_info(design) -> dict:
         "vertices": f"{len(p.vertices)} (hull {len(p.hull)}, holes {len(p.holes)})",
         "com": f"({_length(p.com[0], g.radius)}, {_length(p.com[1], g.radius)}) {p.units}" + (" (given)" if p.com_given else " (area centroid)"),
         "radius": f"{g.radius:.4g} {p.units}",
-        "symmetry": f"hull {p.symmetry}-fold, part {p.part_symmetry}-fold",
+        "symmetry": f"hull {p.symmetry}-fold, part {p.part_symmetry}-fold" + (
+            "" if p.symmetry_tol == tol.symmetry_rel else
+            f" (found with --symmetry-tol {p.symmetry_tol:g}; the hull is symmetrised)"),
         "stable_left": sides["left"], "stable_right": sides["right"], "poses": poses,
     }
 
