@@ -24,7 +24,7 @@ import numpy as np
 
 from .constants import tol
 from .geometry.angles import wrap360
-from .geometry.polygon import Part
+from .geometry.polygon import Part, near_symmetry
 from .mechanics.exits import clean_threshold
 from .mechanics.fence_length import FenceLength, fence_length
 from .mechanics.push import PushFunction, friction_angle, jams, push_function, side_name
@@ -191,12 +191,22 @@ def _side(part: Part, side: int, mu: float, fence_angle: float, margin_deg: floa
     )
 
 
+def near_symmetry_hint(near) -> str:
+    """The sentence for :func:`~feeder_opt.geometry.polygon.near_symmetry`'s ``(order, deviation, suggestion)``."""
+    order, dev, suggestion = near
+    return (f"the hull is {order}-fold symmetric to within {dev:.1e} of its radius, but not to MODEL.md's 1e-9: "
+            f"--symmetry-tol {suggestion:g} treats it as {order}-fold")
+
+
 def _warnings(part: Part, sides) -> tuple:
     out = []
     s, sp = part.symmetry, part.part_symmetry
     if sp < s:
         out.append(f"the hull has {s}-fold symmetry but the part only {sp}-fold: "
                    f"the feeder delivers {s // sp} poses a robot can tell apart")
+    near = near_symmetry(part)
+    if near is not None:
+        out.append(near_symmetry_hint(near))
     for sa in sides:
         if sa.tumbles:
             out.append(f"the part tumbles on {sa.name} fences (no stable edge): that side is unusable")

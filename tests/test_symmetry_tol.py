@@ -127,3 +127,26 @@ def test_a_jittered_regular_polygon_designs_like_the_exact_one(n, aspect, seed, 
     assert a.symmetry == b.symmetry
     model = FeederModel(exit=exit, max_fences=6)
     assert shortest_feeder(b, model).n_fences == shortest_feeder(a, model).n_fences
+
+
+def test_analyze_and_design_suggest_the_tolerance_that_would_help(hex_file):
+    runner = CliRunner()
+    hint = ("the hull is 6-fold symmetric to within 3.0e-07 of its radius, but not to MODEL.md's 1e-9: "
+            "--symmetry-tol 1e-06 treats it as 6-fold")
+    r = runner.invoke(main, ["analyze", str(hex_file), "--json", "-"])
+    assert r.exit_code == 0 and hint in json.loads(r.stdout)["warnings"]
+    r = runner.invoke(main, ["design", str(hex_file)])
+    assert r.exit_code == 3 and r.output.rstrip().endswith(f"note: {hint}")
+    r = runner.invoke(main, ["design", str(hex_file), "--symmetry-tol", "1e-6"])  # the suggestion works
+    assert r.exit_code == 0 and "1-fence feeder" in r.output
+    r = runner.invoke(main, ["analyze", str(hex_file), "--symmetry-tol", "1e-6", "--json", "-"])
+    assert not [w for w in json.loads(r.stdout)["warnings"] if "symmetric to within" in w]
+
+
+def test_no_hint_for_parts_that_are_not_nearly_symmetric(models_dir):
+    from feeder_opt.geometry.polygon import near_symmetry
+
+    assert all(near_symmetry(read_part(f)) is None for f in sorted(models_dir.glob("*.json")))
+    slightly_off = make_part([[0, 0], [2, 0], [2, 1.001], [0, 1]])  # 1e-3 is a real difference
+    assert slightly_off.symmetry == 1 and near_symmetry(slightly_off) is None
+    assert near_symmetry(slightly_off, within=1e-2)[0] == 2

@@ -11,6 +11,8 @@ from rich.table import Table
 from ..errors import SearchLimitError
 from ..io.design_json import design_to_json
 from ..io.jsonout import write_json_atomic
+from ..analysis import near_symmetry_hint
+from ..geometry.polygon import near_symmetry
 from ..io.parts import read_part
 from ..mechanics.exits import EXIT_MODELS
 from ..search import FeederModel, shortest_feeder
@@ -183,6 +185,9 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
         msg = alternatives_line(p, model)
         if not design.reason.startswith("no feeder with"):
             msg += f" ({design.reason})"
+        near = near_symmetry(p)
+        if near is not None:
+            msg += f"; note: {near_symmetry_hint(near)}"
         click.echo(f"{p.label}: {msg}", err=json_out == "-")
         exit_with(EXIT_NO_FEEDER)
     if json_out != "-":

@@ -23,7 +23,8 @@ from ..constants import tol
 from ..errors import InvalidPartError
 from .angles import angle_of, wrap180, wrap360
 
-__all__ = ["Part", "HullGeometry", "make_part", "hull_geometry", "normal_asymmetry_deg", "MAX_SYMMETRY_TOL"]
+__all__ = ["Part", "HullGeometry", "make_part", "hull_geometry", "normal_asymmetry_deg", "near_symmetry",
+           "MAX_SYMMETRY_TOL"]
 
 MAX_SYMMETRY_TOL = 0.01  # a looser "symmetry" would symmetrise a part that is visibly not
 
@@ -269,6 +270,37 @@ def _hull_symmetry(q: np.ndarray, rel: float) -> int:
         if np.abs(_rot(q, 360.0 / s) - np.roll(q, -k, axis=0)).max() <= rel * scale:
             return s
     return 1
+
+
+def near_symmetry(part: Part, within: float = 1e-4) -> tuple[int, float, float] | None:
+    """A higher hull symmetry the part *nearly* has: ``(order, deviation, suggested symmetry_tol)``.
+
+    ``deviation`` is the largest vertex distance from a rotated vertex, as a
+    fraction of the radius; only orders above ``part.symmetry`` with a
+    deviation up to ``within`` count (the largest such order wins). ``None``
+    when there is none. The suggestion is the next power of ten above the
+    deviation. (Hulls of more than 2 000 vertices are not searched.)
+
+    >>> hexagon = [[9.6593, 2.5882], [2.5882, 9.6593], [-7.0711, 7.0711],
+    ...            [-9.6593, -2.5882], [-2.5882, -9.6593], [7.0711, -7.0711]]
+    >>> part = make_part(hexagon)
+    >>> order, dev, suggestion = near_symmetry(part)
+    >>> part.symmetry, order, suggestion, make_part(hexagon, symmetry_tol=suggestion).symmetry
+    (2, 6, 1e-06, 6)
+    """
+    q = np.asarray(part.hull, dtype=float) - part.com
+    m = len(q)
+    if m > 2000:
+        return None
+    scale = float(np.hypot(q[:, 0], q[:, 1]).max())
+    for s in range(m, part.symmetry, -1):
+        if m % s or s % part.symmetry:
+            continue
+        dev = float(np.abs(_rot(q, 360.0 / s) - np.roll(q, -(m // s), axis=0)).max()) / scale
+        if dev <= within:
+            suggestion = 10.0 ** math.ceil(math.log10(dev * 1.0001)) if dev > 0 else tol.symmetry_rel
+            return s, dev, min(suggestion, MAX_SYMMETRY_TOL)
+    return None
 
 
 def _part_symmetry(poly: Polygon, com: np.ndarray, s: int, scale: float, rel: float) -> int:
