@@ -740,3 +740,32 @@ def test_most_robust_finds_the_best_cell_of_a_class():
     model = FeederModel(friction=0.3, exit="fence", angle_step=5)
     best, n, capped = most_robust_feeder(_rect(), model)
     assert best.margin_deg >= (90 - 2 * ALPHA) / 4 - 1e-6
+
+
+# ------------------------------------------------------------------ the command line
+
+
+@pytest.mark.solver
+def test_design_robust_on_the_command_line_prints_the_tolerances_and_fills_the_json(tmp_path):
+    import json
+
+    from click.testing import CliRunner
+
+    from feeder_opt.cli import main
+
+    out = tmp_path / "d.json"
+    part = Path(__file__).resolve().parent.parent / "models" / "rectangle-2x1.json"
+    r = CliRunner().invoke(main, ["design", str(part), "--exit", "belt", "--robust", "--friction-range", "0.25:0.35",
+                                  "--com-radius", "0.2", "--json", str(out)])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(out.read_text())
+    rob = doc["robust"]
+    assert rob["status"] == "optimal" and rob["solver"] in ("HIGHS", "CLARABEL")
+    assert (rob["friction_range"], rob["com_radius"]) == ([0.25, 0.35], 0.2)
+    assert rob["margin_deg"] > rob["grid_margin_deg"] > 0  # tuning never loses, and here it gains
+    assert [f["margin_deg"] for f in doc["fences"]] == pytest.approx([rob["margin_deg"]] * 2, abs=1e-9)
+    assert "own tolerance" in r.output and "grid angle" in r.output
+    grid = ", ".join(f"{a:+g}" for a in rob["grid_angles_deg"])
+    assert f"every fence may be off by {rob['margin_deg']:.3f} deg at once (the grid design {grid}: " in r.output
+    r = CliRunner().invoke(main, ["design", str(part), "--robust", "--friction-range", "0.4:0.3"])
+    assert r.exit_code == 2 and "is not a valid friction range" in r.stderr

@@ -133,7 +133,8 @@ def render_design(design, console: Console, robust=None, n_designs=None, capped=
         if robust.margin_deg is not None:
             line += f", every fence may be off by {robust.margin_deg:.3f} deg at once"
             if robust.grid_margin_deg is not None:
-                line += f" (grid angles: {max(robust.grid_margin_deg, 0):.3f})"
+                grid = ", ".join(f"{a:+g}" for a in robust.grid_angles) if robust.grid_angles else "grid"
+                line += f" (the grid design {grid}: {max(robust.grid_margin_deg, 0):.3f} deg)"
         if robust.message and robust.status != "optimal":
             line += f": {robust.message}"
         if n_designs:
