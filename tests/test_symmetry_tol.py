@@ -138,7 +138,7 @@ def test_analyze_and_design_suggest_the_tolerance_that_would_help(hex_file):
     r = runner.invoke(main, ["design", str(hex_file)])
     assert r.exit_code == 3 and r.output.rstrip().endswith(f"note: {hint}")
     r = runner.invoke(main, ["design", str(hex_file), "--symmetry-tol", "1e-6"])  # the suggestion works
-    assert r.exit_code == 0 and "1-fence feeder" in r.output
+    assert r.exit_code == 0 and "1-fence feeder" in r.output and "note:" not in r.output
     r = runner.invoke(main, ["analyze", str(hex_file), "--symmetry-tol", "1e-6", "--json", "-"])
     assert not [w for w in json.loads(r.stdout)["warnings"] if "symmetric to within" in w]
 
@@ -150,3 +150,25 @@ def test_no_hint_for_parts_that_are_not_nearly_symmetric(models_dir):
     slightly_off = make_part([[0, 0], [2, 0], [2, 1.001], [0, 1]])  # 1e-3 is a real difference
     assert slightly_off.symmetry == 1 and near_symmetry(slightly_off) is None
     assert near_symmetry(slightly_off, within=1e-2)[0] == 2
+
+
+def test_the_hint_travels_in_design_json_batch_records_and_reports(hex_file, tmp_path):
+    runner = CliRunner()
+    saved = tmp_path / "d.json"
+    assert runner.invoke(main, ["design", str(hex_file), "--exit", "fence", "--json", str(saved),
+                                "--report", str(tmp_path / "r.html")]).exit_code == 3
+    notes = json.loads(saved.read_text())["notes"]
+    assert len(notes) == 1 and "--symmetry-tol 1e-06 treats it as 6-fold" in notes[0]
+    assert f"Note: {notes[0]}." in (tmp_path / "r.html").read_text(encoding="utf-8").replace("&#39;", "'")
+    out, csv_out, rep = tmp_path / "b.jsonl", tmp_path / "b.csv", tmp_path / "rep"
+    assert runner.invoke(main, ["batch", str(hex_file), "--out", str(out), "--reports", str(rep)]).exit_code == 0
+    assert json.loads(out.read_text())["notes"] == notes
+    assert notes[0].replace("'", "&#39;") in (rep / "index.html").read_text(encoding="utf-8")
+    assert runner.invoke(main, ["batch", str(hex_file), "--out", str(csv_out)]).exit_code == 0
+    import csv
+
+    with open(csv_out, newline="") as fh:
+        assert [r["notes"] for r in csv.DictReader(fh)] == notes
+    good = tmp_path / "good.json"
+    assert runner.invoke(main, ["design", str(hex_file), "--symmetry-tol", "1e-6", "--json", str(good)]).exit_code == 0
+    assert json.loads(good.read_text())["notes"] == []

@@ -59,6 +59,7 @@ def _csv_row(record: dict) -> dict:
            "reason": record.get("reason") or ""}
     row.update({c: _num(model.get(c)) for c in _MODEL_COLUMNS})
     row["symmetry_tol"] = _num(part.get("symmetry_tol"))
+    row["notes"] = " | ".join(record.get("notes") or [])
     return row
 
 

@@ -9,10 +9,8 @@ from rich.console import Console
 from rich.table import Table
 
 from ..errors import SearchLimitError
-from ..io.design_json import design_to_json
+from ..io.design_json import design_notes, design_to_json
 from ..io.jsonout import write_json_atomic
-from ..analysis import near_symmetry_hint
-from ..geometry.polygon import near_symmetry
 from ..io.parts import read_part
 from ..mechanics.exits import EXIT_MODELS
 from ..search import FeederModel, shortest_feeder
@@ -128,6 +126,8 @@ def render_design(design, console: Console, robust=None, n_designs=None, capped=
     if p.part_symmetry < p.symmetry:
         console.print(f"note: the hull is {p.symmetry}-fold symmetric but the part only {p.part_symmetry}-fold: "
                       f"the feeder delivers {p.symmetry // p.part_symmetry} poses a robot can tell apart")
+    for note in design_notes(p):
+        console.print(f"note: {note} (a shorter feeder may exist)")
     if robust is not None:
         line = f"robust: {robust.status}"
         if robust.margin_deg is not None:
@@ -186,9 +186,8 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
         msg = alternatives_line(p, model)
         if not design.reason.startswith("no feeder with"):
             msg += f" ({design.reason})"
-        near = near_symmetry(p)
-        if near is not None:
-            msg += f"; note: {near_symmetry_hint(near)}"
+        for note in design_notes(p):
+            msg += f"; note: {note}"
         click.echo(f"{p.label}: {msg}", err=json_out == "-")
         exit_with(EXIT_NO_FEEDER)
     if json_out != "-":

@@ -25,7 +25,7 @@ def _rows(run, links: dict) -> list[dict]:
             "status": e.status, "n_fences": r.get("n_fences") or "",
             "angles": ", ".join(f"{float(a):+g}°" for a in (r.get("angles_deg") or "").split(";") if a),
             "margin": f"±{float(r['margin_deg']):.3f}°" if r.get("margin_deg") else "",
-            "note": r.get("error") or r.get("reason") or "",
+            "note": "; ".join(x for x in (r.get("error"), r.get("reason"), r.get("notes")) if x),
             "report": links.get((e.source, e.exit)),
         })
     return rows

@@ -22,6 +22,7 @@ import re
 from ..constants import tol
 from ..errors import SearchLimitError
 from ..geometry.angles import wrap360
+from ..io.design_json import design_notes
 from ..mechanics.exits import EXIT_MODELS
 from ..mechanics.push import friction_angle, push_function
 from ..search import shortest_feeder
@@ -93,6 +94,7 @@ def _part_info(design) -> dict:
             "" if p.symmetry_tol == tol.symmetry_rel else
             f" (found with --symmetry-tol {p.symmetry_tol:g}; the hull is symmetrised)"),
         "stable_left": sides["left"], "stable_right": sides["right"], "poses": poses,
+        "notes": design_notes(p),
     }
 
 
