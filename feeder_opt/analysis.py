@@ -191,11 +191,18 @@ def _side(part: Part, side: int, mu: float, fence_angle: float, margin_deg: floa
     )
 
 
-def near_symmetry_hint(near) -> str:
-    """The sentence for :func:`~feeder_opt.geometry.polygon.near_symmetry`'s ``(order, deviation, suggestion)``."""
+def part_notes(part: Part) -> list[str]:
+    """Sentences a designer should read beside any result for ``part``: now, that it is nearly more symmetric.
+
+    Shown by ``analyze`` (among its warnings), ``design``, the design JSON's
+    ``"notes"``, batch records and reports.
+    """
+    near = near_symmetry(part)
+    if near is None:
+        return []
     order, dev, suggestion = near
-    return (f"the hull is {order}-fold symmetric to within {dev:.1e} of its radius, but not to MODEL.md's 1e-9: "
-            f"--symmetry-tol {suggestion:g} treats it as {order}-fold")
+    return [f"the hull is {order}-fold symmetric to within {dev:.1e} of its radius, but not to MODEL.md's 1e-9: "
+            f"--symmetry-tol {suggestion:g} treats it as {order}-fold"]
 
 
 def _warnings(part: Part, sides) -> tuple:
@@ -204,9 +211,7 @@ def _warnings(part: Part, sides) -> tuple:
     if sp < s:
         out.append(f"the hull has {s}-fold symmetry but the part only {sp}-fold: "
                    f"the feeder delivers {s // sp} poses a robot can tell apart")
-    near = near_symmetry(part)
-    if near is not None:
-        out.append(near_symmetry_hint(near))
+    out.extend(part_notes(part))
     for sa in sides:
         if sa.tumbles:
             out.append(f"the part tumbles on {sa.name} fences (no stable edge): that side is unusable")

@@ -9,6 +9,7 @@ import signal
 import time
 from dataclasses import dataclass, field
 
+from ..constants import tol
 from ..errors import FeederError
 from ..geometry.polygon import Part
 from ..io.design_json import DESIGN_SCHEMA, design_to_json
@@ -34,7 +35,7 @@ class _Settings:
     uncertainty: object = None
     cap: int = 50
     reports: str | None = None  # folder for one HTML report per (part, exit model)
-    symmetry_tol: float | None = None  # for part files (see make_part); None: MODEL.md's
+    symmetry_tol: float = tol.symmetry_rel  # for part files (see make_part)
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,6 @@ import time
 from collections import Counter
 from dataclasses import dataclass, field
 
-from ..constants import tol
 from ..errors import ModelFormatError
 from ..io.jsonout import write_text_atomic
 from ..mechanics.exits import EXIT_MODELS
@@ -83,7 +82,7 @@ def _format_of(path: str) -> str:
     return ext[1:]
 
 
-def _read_jsonl(path: str, text: str, model_of, symmetry_tol: float) -> dict:
+def _read_jsonl(path: str, text: str, model_of) -> dict:
     out = {}
     for n, line in enumerate(text.splitlines(), 1):
         if not line.strip():
@@ -96,14 +95,15 @@ def _read_jsonl(path: str, text: str, model_of, symmetry_tol: float) -> dict:
             ok = False
         if not ok:
             raise ModelFormatError(f"{path}: line {n} is not a feeder-opt batch record")
-        _check_model(path, n, rec["model"], model_of(key[1]))
-        _check_symmetry(path, n, rec["part"].get("symmetry_tol"), symmetry_tol)
+        want = model_of(key[1])  # error records of unreadable files have no symmetry_tol: nothing to compare
+        sym = rec["part"].get("symmetry_tol", want.get("symmetry_tol"))
+        _check_model(path, n, {**rec["model"], "symmetry_tol": sym}, want)
         out[key] = _Entry(key[0], key[1], rec["status"], rec.get("n_fences"), rec.get("seconds"), line + "\n",
                           _csv_row(rec))
     return out
 
 
-def _read_csv(path: str, text: str, model_of, symmetry_tol: float) -> dict:
+def _read_csv(path: str, text: str, model_of) -> dict:
     rows = csv.DictReader(io.StringIO(text))
     if tuple(rows.fieldnames or ()) != CSV_COLUMNS:
         raise ModelFormatError(f"{path}: not a feeder-opt batch CSV, expected the header {','.join(CSV_COLUMNS)}")
@@ -111,8 +111,8 @@ def _read_csv(path: str, text: str, model_of, symmetry_tol: float) -> dict:
     for n, row in enumerate(rows, 2):
         if row["status"] not in STATUSES or None in row.values():
             raise ModelFormatError(f"{path}: line {n} is not a feeder-opt batch record")
-        _check_model(path, n, row, {c: _num(v) for c, v in model_of(row["exit"]).items()})
-        _check_symmetry(path, n, float(row["symmetry_tol"]) if row["symmetry_tol"] else None, symmetry_tol)
+        want = {c: _num(v) for c, v in model_of(row["exit"]).items()}
+        _check_model(path, n, {**row, "symmetry_tol": row["symmetry_tol"] or want.get("symmetry_tol")}, want)
         key = (os.path.normpath(row["source"] or row["name"]), row["exit"])
         out[key] = _Entry(key[0], key[1], row["status"], int(row["n_fences"]) if row["n_fences"] else None,
                           float(row["seconds"]) if row["seconds"] else None, _csv_text(row), row)
@@ -126,13 +126,6 @@ def _check_model(path: str, n: int, got: dict, want: dict) -> None:
                                    f"run without --resume to start afresh")
 
 
-def _check_symmetry(path: str, n: int, got: float | None, want: float) -> None:
-    """A record of a part (error records of unreadable files have none) made with another --symmetry-tol."""
-    if got is not None and got != want:
-        raise ModelFormatError(f"{path}: line {n} was designed with symmetry_tol {got:g}, not {want:g}; "
-                               f"run without --resume to start afresh")
-
-
 def _read_existing(path: str, fmt: str, model: FeederModel, symmetry_tol: float) -> dict:
     try:
         with open(path, encoding="utf-8", newline="") as fh:
@@ -141,8 +134,12 @@ def _read_existing(path: str, fmt: str, model: FeederModel, symmetry_tol: float)
         return {}
     except (OSError, UnicodeDecodeError) as e:
         raise ModelFormatError(f"{path}: cannot read ({getattr(e, 'strerror', None) or e})") from None
-    model_of = lambda e: model.replace(exit=e).to_json() if e in EXIT_MODELS else {"exit": None}  # noqa: E731
-    return (_read_jsonl if fmt == "jsonl" else _read_csv)(path, text, model_of, symmetry_tol)
+    def model_of(exit: str) -> dict:  # what a kept record must have been designed with
+        if exit not in EXIT_MODELS:
+            return {"exit": None}
+        return {**model.replace(exit=exit).to_json(), "symmetry_tol": symmetry_tol}
+
+    return (_read_jsonl if fmt == "jsonl" else _read_csv)(path, text, model_of)
 
 
 # ----------------------------------------------------------------------------- the batch
@@ -235,8 +232,7 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
     files = find_part_files(paths)
     jobs = make_jobs(files, exits, settings.reports is not None)
     keys = [(j.item, j.exit) for j in jobs]
-    sym = tol.symmetry_rel if settings.symmetry_tol is None else settings.symmetry_tol
-    existing = _read_existing(out, fmt, settings.model, sym) if resume else {}
+    existing = _read_existing(out, fmt, settings.model, settings.symmetry_tol) if resume else {}
     output = _Output(keys, out, fmt, existing, stream or sys.stdout, checkpoint_seconds)
     todo = [j for j, k in zip(jobs, keys) if k not in output.entries]
     run = BatchRun([], skipped=len(jobs) - len(todo), dropped=len(set(existing) - set(keys)),

@@ -12,7 +12,7 @@ from collections import Counter, deque
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 
-from ..geometry.polygon import MAX_SYMMETRY_TOL, Part
+from ..geometry.polygon import Part, check_symmetry_tol
 from ..io.parts import SUPPORTED_SUFFIXES
 from ..mechanics.exits import EXIT_MODELS
 from ..search.model import FeederModel
@@ -203,12 +203,10 @@ def _prepare(model, exits, workers, robust, uncertainty, cap, reports=None, symm
     model = model or FeederModel()
     if workers is not None and not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"workers must be an integer >= 1, got {workers!r}")
-    if symmetry_tol is not None and not (0 < symmetry_tol <= MAX_SYMMETRY_TOL):
-        raise ValueError(f"symmetry tolerance must be in (0, {MAX_SYMMETRY_TOL:g}], got {symmetry_tol!r}")
+    symmetry_tol = check_symmetry_tol(symmetry_tol)  # before any worker starts, not once per part
     if reports is not None:
         reports = prepare_report_folder(reports)
-    settings = _Settings(model, bool(robust), uncertainty, cap, reports,
-                         None if symmetry_tol is None else float(symmetry_tol))
+    settings = _Settings(model, bool(robust), uncertainty, cap, reports, symmetry_tol)
     return settings, _exits(exits, model), workers or default_workers()
 
 

@@ -19,7 +19,7 @@ from ..mechanics.exits import EXIT_MODELS
 from . import EXIT_INVALID, EXIT_OK, exit_with, report_errors
 from .design import build_model, build_uncertainty, robust_options
 from .options import (angle_step_option, angles_option, compose, friction_option, max_fences_option,
-                      symmetry_tol_option)
+                      suffix_callback, symmetry_tol_option)
 
 __all__ = ["command", "DEFAULT_TIME_LIMIT", "EXIT_INTERRUPTED"]
 
@@ -27,16 +27,11 @@ DEFAULT_TIME_LIMIT = 60.0
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
 
 
-def _out_path(ctx, param, value):
-    if value is not None and not value.lower().endswith((".jsonl", ".csv")):
-        raise click.BadParameter(f"'{value}' must end in .jsonl or .csv", ctx=ctx, param=param)
-    return value
-
-
 def batch_options():
     """The options of ``batch`` beyond ``design``'s: output, workers, resume, all exits, time limit."""
     return compose(
-        click.option("--out", "out", type=click.Path(dir_okay=False), default=None, callback=_out_path,
+        click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
+                     callback=suffix_callback(".jsonl", ".csv"),
                      metavar="FILE.jsonl|FILE.csv",
                      help="Write the records here (JSON lines or CSV); default: JSON lines on stdout."),
         click.option("--workers", "workers", type=click.IntRange(min=1), default=None, metavar="N",

@@ -8,12 +8,12 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from ..errors import SearchLimitError
-from ..io.design_json import design_notes, design_to_json
+from ..analysis import part_notes
+from ..io.design_json import design_to_json
 from ..io.jsonout import write_json_atomic
 from ..io.parts import read_part
-from ..mechanics.exits import EXIT_MODELS
 from ..search import FeederModel, shortest_feeder
+from ..search.design import other_exit_results
 from . import EXIT_NO_FEEDER, exit_with, report_errors
 from .options import AngleRange, compose, design_options, json_option, report_option, symmetry_tol_option
 
@@ -72,15 +72,7 @@ def build_uncertainty(friction_range, com_radius, prefer):
 def alternatives_line(part, model: FeederModel) -> str:
     """``no straight-fence feeder within 12 fences; with curved tails: 4 fences; idealised: 4``."""
     bits = [f"no {EXIT_NAMES[model.exit]} feeder within {model.max_fences} fences"]
-    for ex in EXIT_MODELS:
-        if ex == model.exit:
-            continue
-        try:
-            d = shortest_feeder(part, model.replace(exit=ex))
-            got = f"{d.n_fences} fence{'s' if d.n_fences != 1 else ''}" if d.feasible else "none"
-        except SearchLimitError:
-            got = "time limit reached"
-        bits.append(f"{EXIT_PHRASES[ex]}: {got}")
+    bits += [f"{EXIT_PHRASES[ex]}: {got}" for ex, got in other_exit_results(part, model)]
     return "; ".join(bits)
 
 
@@ -126,7 +118,7 @@ def render_design(design, console: Console, robust=None, n_designs=None, capped=
     if p.part_symmetry < p.symmetry:
         console.print(f"note: the hull is {p.symmetry}-fold symmetric but the part only {p.part_symmetry}-fold: "
                       f"the feeder delivers {p.symmetry // p.part_symmetry} poses a robot can tell apart")
-    for note in design_notes(p):
+    for note in part_notes(p):
         console.print(f"note: {note} (a shorter feeder may exist)")
     if robust is not None:
         line = f"robust: {robust.status}"
@@ -186,7 +178,7 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
         msg = alternatives_line(p, model)
         if not design.reason.startswith("no feeder with"):
             msg += f" ({design.reason})"
-        for note in design_notes(p):
+        for note in part_notes(p):
             msg += f"; note: {note}"
         click.echo(f"{p.label}: {msg}", err=json_out == "-")
         exit_with(EXIT_NO_FEEDER)

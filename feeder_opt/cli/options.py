@@ -27,6 +27,7 @@ import click
 from ..constants import tol
 from ..geometry.polygon import MAX_SYMMETRY_TOL
 from ..mechanics.exits import EXIT_MODELS
+from ..report.html import REPORT_SUFFIXES
 
 __all__ = [
     "DEFAULT_FRICTION",
@@ -44,6 +45,7 @@ __all__ = [
     "max_fences_option",
     "time_limit_option",
     "report_option",
+    "suffix_callback",
     "design_options",
     "compose",
 ]
@@ -174,10 +176,18 @@ def time_limit_option(default: float | None = None):
     )
 
 
-def _report_path(ctx, param, value):
-    if value is not None and not value.lower().endswith((".html", ".pdf")):
-        raise click.BadParameter(f"'{value}' must end in .html or .pdf", ctx=ctx, param=param)
-    return value
+def suffix_callback(*suffixes: str):
+    """A click callback: the path must end in one of ``suffixes`` (any case), else a usage error."""
+
+    def check(ctx, param, value):
+        if value is not None and not value.lower().endswith(suffixes):
+            raise click.BadParameter(f"'{value}' must end in {' or '.join(suffixes)}", ctx=ctx, param=param)
+        return value
+
+    return check
+
+
+_report_path = suffix_callback(*REPORT_SUFFIXES)
 
 
 def report_option():

@@ -24,9 +24,23 @@ from ..errors import InvalidPartError
 from .angles import angle_of, wrap180, wrap360
 
 __all__ = ["Part", "HullGeometry", "make_part", "hull_geometry", "normal_asymmetry_deg", "near_symmetry",
-           "MAX_SYMMETRY_TOL"]
+           "check_symmetry_tol", "MAX_SYMMETRY_TOL"]
 
 MAX_SYMMETRY_TOL = 0.01  # a looser "symmetry" would symmetrise a part that is visibly not
+
+
+def check_symmetry_tol(value: float | None) -> float:
+    """``value`` as the relative symmetry tolerance (``None``: MODEL.md's 1e-9).
+
+    Raises
+    ------
+    ValueError
+        It is not a number in ``(0, MAX_SYMMETRY_TOL]``.
+    """
+    rel = tol.symmetry_rel if value is None else float(value)
+    if not 0 < rel <= MAX_SYMMETRY_TOL:
+        raise ValueError(f"symmetry tolerance must be in (0, {MAX_SYMMETRY_TOL:g}], got {value!r}")
+    return rel
 
 
 def _readonly(a, dtype=float) -> np.ndarray:
@@ -144,6 +158,12 @@ class HullGeometry:
         return float(self.rho.max())
 
 
+def _edge_normals(q: np.ndarray, k: int) -> np.ndarray:
+    """Outward normal angles of the first ``k`` edges of the counter-clockwise polygon ``q``."""
+    d = q[(np.arange(k) + 1) % len(q)] - q[:k]
+    return angle_of(np.stack([d[:, 1], -d[:, 0]], axis=1))
+
+
 def normal_asymmetry_deg(part: Part) -> float:
     """How far the raw hull's edge normals are from repeating every ``360/s`` degrees (0 when exact).
 
@@ -157,8 +177,7 @@ def normal_asymmetry_deg(part: Part) -> float:
     s = part.symmetry
     if s == 1:
         return 0.0
-    d = np.roll(part.hull, -1, axis=0) - part.hull
-    eta = angle_of(np.stack([d[:, 1], -d[:, 0]], axis=1))
+    eta = _edge_normals(np.asarray(part.hull, dtype=float), len(part.hull))
     k = len(eta) // s
     return float(np.abs(wrap180(np.roll(eta, -k) - eta - 360.0 / s)).max())
 
@@ -174,8 +193,7 @@ def hull_geometry(part: Part) -> HullGeometry:
     d = np.diff(np.concatenate([psi0, [angle_of(q[k % m]) + (0 if k < m else 0)]]))
     steps = wrap360(d) if k > 1 else np.array([])
     psi_rep = psi0[0] + np.concatenate([[0.0], np.cumsum(steps[: k - 1])]) if k > 1 else psi0[:1]
-    nxt = q[(np.arange(k) + 1) % m] - q[:k]
-    eta_raw = angle_of(np.stack([nxt[:, 1], -nxt[:, 0]], axis=1))
+    eta_raw = _edge_normals(q, k)
     eta_rep = psi_rep + wrap180(eta_raw - psi_rep)
     T = 360.0 / s
     psi = np.concatenate([psi_rep + i * T for i in range(s)])
@@ -260,16 +278,15 @@ def _rot(q: np.ndarray, deg_: float) -> np.ndarray:
     return q @ np.array([[c, s], [-s, c]])
 
 
+def _rotation_deviation(q: np.ndarray, s: int) -> float:
+    """Largest distance of a hull vertex (about the centre of mass) from its ``360/s`` turn's image, / radius."""
+    scale = float(np.hypot(q[:, 0], q[:, 1]).max())
+    return float(np.abs(_rot(q, 360.0 / s) - np.roll(q, -(len(q) // s), axis=0)).max()) / scale
+
+
 def _hull_symmetry(q: np.ndarray, rel: float) -> int:
     m = len(q)
-    scale = float(np.hypot(q[:, 0], q[:, 1]).max())
-    for s in range(m, 1, -1):
-        if m % s:
-            continue
-        k = m // s
-        if np.abs(_rot(q, 360.0 / s) - np.roll(q, -k, axis=0)).max() <= rel * scale:
-            return s
-    return 1
+    return next((s for s in range(m, 1, -1) if m % s == 0 and _rotation_deviation(q, s) <= rel), 1)
 
 
 def near_symmetry(part: Part, within: float = 1e-4) -> tuple[int, float, float] | None:
@@ -292,11 +309,10 @@ def near_symmetry(part: Part, within: float = 1e-4) -> tuple[int, float, float] 
     m = len(q)
     if m > 2000:
         return None
-    scale = float(np.hypot(q[:, 0], q[:, 1]).max())
     for s in range(m, part.symmetry, -1):
         if m % s or s % part.symmetry:
             continue
-        dev = float(np.abs(_rot(q, 360.0 / s) - np.roll(q, -(m // s), axis=0)).max()) / scale
+        dev = _rotation_deviation(q, s)
         if dev <= within:
             suggestion = 10.0 ** math.ceil(math.log10(dev * 1.0001)) if dev > 0 else tol.symmetry_rel
             return s, dev, min(suggestion, MAX_SYMMETRY_TOL)
@@ -349,9 +365,7 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
     feeder_opt.errors.InvalidPartError: bowtie.json: outline intersects itself near (0.5, 0.5)
     """
     label = source or name or "<part>"
-    rel = tol.symmetry_rel if symmetry_tol is None else float(symmetry_tol)
-    if not (0 < rel <= MAX_SYMMETRY_TOL):
-        raise ValueError(f"symmetry tolerance must be in (0, {MAX_SYMMETRY_TOL:g}], got {symmetry_tol!r}")
+    rel = check_symmetry_tol(symmetry_tol)
     outline = _clean_ring(vertices, label, "outline")
     rings = [_clean_ring(h, label, f"hole {i}") for i, h in enumerate(holes)]
     shell = Polygon(outline)

@@ -8,6 +8,7 @@ can tell apart when the part is less symmetric than its hull).
 
 from __future__ import annotations
 
+from ..analysis import part_notes
 from ..geometry.angles import wrap360
 from ..mechanics.push import push_function
 
@@ -34,21 +35,12 @@ def _fence_json(i: int, fence, edges, part, mu: float) -> dict:
     }
 
 
-def design_notes(part) -> list[str]:
-    """Sentences a designer should read beside the result (now: a part that is nearly more symmetric)."""
-    from ..analysis import near_symmetry_hint
-    from ..geometry.polygon import near_symmetry
-
-    near = near_symmetry(part)
-    return [] if near is None else [near_symmetry_hint(near)]
-
-
 def design_to_json(design, *, robust=None) -> dict:
     """The design as CONTRACTS.md's design JSON (a plain dict).
 
     ``robust`` is an optional :class:`~feeder_opt.robust.RobustResult` whose
     summary is added under ``"robust"``. ``"notes"`` (added to the contract)
-    lists :func:`design_notes`.
+    lists :func:`~feeder_opt.analysis.part_notes`.
     """
     from .jsonout import part_json
 
@@ -64,7 +56,7 @@ def design_to_json(design, *, robust=None) -> dict:
         "stats": {"states": int(design.states), "expanded": int(design.expanded),
                   "seconds": round(float(design.seconds), 6)},
         "poses": part.symmetry // part.part_symmetry,
-        "notes": design_notes(part),
+        "notes": part_notes(part),
     }
     if design.feasible:
         out["fences"] = [_fence_json(i + 1, f, e, part, model.friction)

@@ -6,7 +6,16 @@ import json
 
 from ..errors import ModelFormatError
 
-__all__ = ["read_json_file"]
+__all__ = ["read_json_file", "json_type_name"]
+
+
+def json_type_name(x) -> str:
+    """What an error message calls the decoded JSON value ``x``: ``list``, ``object``, ``str``, ``null``, ...
+
+    >>> json_type_name({}), json_type_name(None), json_type_name(1.5)
+    ('object', 'null', 'float')
+    """
+    return {list: "list", dict: "object", str: "str", bool: "bool", type(None): "null"}.get(type(x), type(x).__name__)
 
 
 def read_json_file(label: str, what: str):

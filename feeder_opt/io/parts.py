@@ -19,19 +19,15 @@ from numbers import Real
 
 from ..errors import ModelFormatError
 from ..geometry.polygon import Part, make_part
-from .jsonin import read_json_file
+from .jsonin import json_type_name, read_json_file
 
 __all__ = ["read_part", "part_from_dict", "SUPPORTED_SUFFIXES"]
 
 SUPPORTED_SUFFIXES = (".json",)
 
 
-def _type_name(x) -> str:
-    return {list: "list", dict: "object", str: "str", bool: "bool", type(None): "null"}.get(type(x), type(x).__name__)
-
-
 def _points(value, label: str, key: str) -> list:
-    bad = ModelFormatError(f"{label}: '{key}' must be a list of [x, y] number pairs, got {_type_name(value)}")
+    bad = ModelFormatError(f"{label}: '{key}' must be a list of [x, y] number pairs, got {json_type_name(value)}")
     if not isinstance(value, list):
         raise bad
     for i, v in enumerate(value):
@@ -46,7 +42,7 @@ def part_from_dict(data, *, source: str | None = None, symmetry_tol: float | Non
     """Build a part from the decoded JSON object of a part file (``symmetry_tol``: see :func:`make_part`)."""
     label = source or "<part>"
     if not isinstance(data, dict):
-        raise ModelFormatError(f"{label}: a part file must hold a JSON object, got {_type_name(data)}")
+        raise ModelFormatError(f"{label}: a part file must hold a JSON object, got {json_type_name(data)}")
     if "vertices" not in data:
         raise ModelFormatError(f"{label}: missing key 'vertices'")
     known = {"name", "units", "vertices", "com", "holes", "description"}
@@ -56,7 +52,7 @@ def part_from_dict(data, *, source: str | None = None, symmetry_tol: float | Non
     vertices = _points(data["vertices"], label, "vertices")
     holes = data.get("holes", [])
     if not isinstance(holes, list):
-        raise ModelFormatError(f"{label}: 'holes' must be a list of rings, got {_type_name(holes)}")
+        raise ModelFormatError(f"{label}: 'holes' must be a list of rings, got {json_type_name(holes)}")
     holes = [_points(h, label, f"holes[{i}]") for i, h in enumerate(holes)]
     com = data.get("com")
     if com is not None and not (isinstance(com, list) and len(com) == 2
@@ -64,7 +60,7 @@ def part_from_dict(data, *, source: str | None = None, symmetry_tol: float | Non
         raise ModelFormatError(f"{label}: 'com' must be an [x, y] pair of numbers, got {json.dumps(com)[:40]}")
     for key in ("name", "units", "description"):
         if key in data and not isinstance(data[key], str):
-            raise ModelFormatError(f"{label}: '{key}' must be a string, got {_type_name(data[key])}")
+            raise ModelFormatError(f"{label}: '{key}' must be a string, got {json_type_name(data[key])}")
     default_name = os.path.splitext(os.path.basename(source))[0] if source else "part"
     return make_part(
         vertices, com=com, holes=holes, name=data.get("name", default_name),

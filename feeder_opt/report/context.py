@@ -20,12 +20,10 @@ from __future__ import annotations
 import re
 
 from ..constants import tol
-from ..errors import SearchLimitError
 from ..geometry.angles import wrap360
-from ..io.design_json import design_notes
-from ..mechanics.exits import EXIT_MODELS
+from ..analysis import part_notes
 from ..mechanics.push import friction_angle, push_function
-from ..search import shortest_feeder
+from ..search.design import other_exit_results
 from .layout import MARGIN_DEG, slide_length, fence_lengths
 
 __all__ = ["EXIT_INFO", "report_context", "alternatives"]
@@ -59,25 +57,15 @@ def _plural(n: int, word: str) -> str:
 
 def alternatives(part, model) -> list[dict]:
     """What the other exit models give for ``part`` under ``model`` (MODEL.md section 8's trade-off)."""
-    out = []
-    for ex in EXIT_MODELS:
-        if ex == model.exit:
-            continue
-        try:
-            d = shortest_feeder(part, model.replace(exit=ex))
-            result = _plural(d.n_fences, "fence") if d.feasible else "none"
-        except SearchLimitError:
-            result = "time limit reached"
-        out.append({"exit": ex, "name": EXIT_INFO[ex][0], "result": result})
-    return out
+    return [{"exit": ex, "name": EXIT_INFO[ex][0], "result": result} for ex, result in other_exit_results(part, model)]
 
 
-def _part_info(design) -> dict:
+def _part_info(design, pfs) -> dict:
     p = design.part
     g = p.geometry
     sides = {}
     for side, name in ((1, "left"), (-1, "right")):
-        pf = push_function(p, side, design.model.friction)
+        pf = pfs[side]
         normals = ", ".join(f"{e:.2f}°" for e in pf.stable_edges_deg())
         sides[name] = f"{_plural(pf.n_stable, 'stable edge')}: {normals}" if pf.n_stable else "none: the part tumbles"
     poses = None
@@ -94,7 +82,7 @@ def _part_info(design) -> dict:
             "" if p.symmetry_tol == tol.symmetry_rel else
             f" (found with --symmetry-tol {p.symmetry_tol:g}; the hull is symmetrised)"),
         "stable_left": sides["left"], "stable_right": sides["right"], "poses": poses,
-        "notes": design_notes(p),
+        "notes": part_notes(p),
     }
 
 
@@ -110,14 +98,13 @@ def _model_info(model) -> dict:
     }
 
 
-def _edges_cell(part, mu: float, fence, edges) -> str:
+def _edges_cell(pf, edges) -> str:
     """``e3 (270.00°), ...``: hull edge and its outward normal (body frame)."""
-    pf = push_function(part, 1 if fence.angle > 0 else -1, mu)
     normals = {int(e): float(wrap360(eta)) for e, eta in zip(pf.edges, pf.eta)}
     return ", ".join(f"e{e} ({normals[e]:.2f}°)" for e in edges)
 
 
-def _fence_rows(design, robust) -> list[dict]:
+def _fence_rows(design, robust, pfs) -> list[dict]:
     part, mu = design.part, design.model.friction
     tol = list(robust.tolerances_deg) if robust is not None and robust.tolerances_deg else []
     grid = list(robust.grid_angles) if robust is not None and robust.grid_angles else []
@@ -129,7 +116,7 @@ def _fence_rows(design, robust) -> list[dict]:
             "grid": f"{grid[i]:+g}" if grid else None,
             "margin": "—" if f.margin_deg is None else f"±{f.margin_deg:.3f}°",
             "tolerance": f"±{tol[i]:.3f}°" if tol else None,
-            "edges": _edges_cell(part, mu, f, edges), "n_edges": len(edges),
+            "edges": _edges_cell(pfs[1 if f.angle > 0 else -1], edges), "n_edges": len(edges),
             "push": "unbounded" if fl is None else f"{fl.push_distance:.4g} {part.units}",
             "travel": "—" if fl is None else f"{fl.belt_travel:.4g} {part.units}",
             "slide": "—" if fl is None else f"{slide_length(fl):.4g} {part.units}",
@@ -192,14 +179,15 @@ def report_context(design, robust=None, *, figures=(), origin: str | None = None
     figs = {f.key: f for f in figures}
     feasible = design.feasible
     model = design.model
+    pfs = {side: push_function(design.part, side, model.friction) for side in (1, -1)}
     return {
         "title": f"Fence feeder for {design.part.name}",
         "css_title": re.sub(r"[^\w .,()+-]", "", f"Fence feeder for {design.part.name}"),
         "version": __version__, "origin": origin,
         "verdict": _verdict(design),
-        "part": _part_info(design), "model": _model_info(model),
+        "part": _part_info(design, pfs), "model": _model_info(model),
         "feasible": feasible,
-        "fences": _fence_rows(design, robust) if feasible else [],
+        "fences": _fence_rows(design, robust, pfs) if feasible else [],
         "final": _final_info(design) if feasible else None,
         "alternatives": [] if feasible else alternatives(design.part, model),
         "exit_name": EXIT_INFO[model.exit][0],

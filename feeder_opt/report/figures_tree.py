@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..mechanics.push import push_function
 from .canvas import FINAL, INK, LEFT, MUTED, RIGHT, ReportFigure, finish, new_figure, style
 
 __all__ = ["tree_figure", "design_path", "drawn_nodes", "MAX_OTHER_NODES"]
@@ -91,7 +90,7 @@ def _edges(G, nodes, path):
 
 def _hull_edges(design, attrs) -> str:
     """The hull edges a state holds, in arc order from its low end (so cut arcs read apart)."""
-    pf = push_function(design.part, 1 if attrs["side"] == "left" else -1, design.model.friction)
+    pf = design.search.T.sides[1 if attrs["side"] == "left" else -1].pf  # the push functions the search used
     lo, hi = attrs["arc"]
     run = [(lo + d) % pf.n_classes for d in range(hi - lo + 1)]
     order = run if sorted(set(run)) == sorted(attrs["classes"]) and len(run) == len(set(run)) else attrs["classes"]

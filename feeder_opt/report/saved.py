@@ -20,18 +20,14 @@ from dataclasses import replace
 from numbers import Real
 
 from ..errors import ModelFormatError, VerificationError
-from ..geometry.polygon import MAX_SYMMETRY_TOL
+from ..geometry.polygon import check_symmetry_tol
 from ..io.design_json import DESIGN_SCHEMA
-from ..io.jsonin import read_json_file
+from ..io.jsonin import json_type_name, read_json_file
 from ..io.parts import read_part
 from ..search import FeederModel, Fence, design_from_fences
 from ..search.design import FeederDesign
 
 __all__ = ["load_design"]
-
-
-def _type(x) -> str:
-    return "null" if x is None else type(x).__name__
 
 
 class _Doc:
@@ -48,16 +44,14 @@ class _Doc:
         """``obj[key]`` if it is one of ``kinds`` (bool never counts as a number); ``path`` names it."""
         kinds = kinds if isinstance(kinds, tuple) else (kinds,)
         if not isinstance(obj, dict):
-            self.fail(f"'{path.rsplit('.', 1)[0]}' must be an object, got {_type(obj)}")
+            self.fail(f"'{path.rsplit('.', 1)[0]}' must be an object, got {json_type_name(obj)}")
         if key not in obj:
             if optional:
                 return default
             self.fail(f"missing key '{path}'")
         v = obj[key]
-        if isinstance(v, bool) and bool not in kinds:
-            self.fail(f"'{path}' must be {self._what(kinds)}, got {_type(v)}")
-        if not isinstance(v, kinds):
-            self.fail(f"'{path}' must be {self._what(kinds)}, got {_type(v)}")
+        if not isinstance(v, kinds) or (isinstance(v, bool) and bool not in kinds):
+            self.fail(f"'{path}' must be {self._what(kinds)}, got {json_type_name(v)}")
         if isinstance(v, Real) and not isinstance(v, bool) and not math.isfinite(v):
             self.fail(f"'{path}' must be a finite number, got {v!r}")
         return v
@@ -73,7 +67,7 @@ def _read(path: str) -> _Doc:
     data = read_json_file(path, "a design JSON file")
     doc = _Doc(path, data)
     if not isinstance(data, dict):
-        doc.fail(f"a design file must hold a JSON object, got {_type(data)}")
+        doc.fail(f"a design file must hold a JSON object, got {json_type_name(data)}")
     schema = data.get("schema")
     if schema != DESIGN_SCHEMA:
         doc.fail(f"'schema' must be '{DESIGN_SCHEMA}', got {json.dumps(schema)[:40]}")
@@ -104,9 +98,10 @@ def _part(doc: _Doc):
     found = next((c for c in candidates if os.path.isfile(c)), None)
     if found is None:
         doc.fail(f"part file '{source}' (part.source) not found")
-    sym = doc.get(p, "symmetry_tol", "part.symmetry_tol", Real, optional=True)
-    if sym is not None and not 0 < sym <= MAX_SYMMETRY_TOL:
-        doc.fail(f"'part.symmetry_tol' must be in (0, {MAX_SYMMETRY_TOL:g}], got {sym!r}")
+    try:
+        sym = check_symmetry_tol(doc.get(p, "symmetry_tol", "part.symmetry_tol", Real, optional=True))
+    except ValueError as e:
+        doc.fail(f"'part.symmetry_tol': {e}")
     part = read_part(found, symmetry_tol=sym)
     com = doc.get(p, "com", "part.com", list, optional=True)
     n = doc.get(p, "n_vertices", "part.n_vertices", int, optional=True)

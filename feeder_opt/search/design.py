@@ -24,7 +24,8 @@ from .model import FeederModel
 from .tables import Transitions
 from .verify import edge_sets, verify_design
 
-__all__ = ["Fence", "FeederDesign", "shortest_feeder", "shortest_feeders", "design_from_fences"]
+__all__ = ["Fence", "FeederDesign", "shortest_feeder", "shortest_feeders", "design_from_fences",
+           "other_exit_results"]
 
 
 @dataclass(frozen=True)
@@ -175,6 +176,27 @@ def shortest_feeder(part: Part, model: FeederModel | None = None) -> FeederDesig
     d = design_from_fences(part, model, fences, **stats)
     object.__setattr__(d, "seconds", S.seconds)
     return d
+
+
+def other_exit_results(part: Part, model: FeederModel) -> list[tuple[str, str]]:
+    """What each exit model other than ``model.exit`` gives for ``part``: ``(exit, "4 fences" | "none" | ...)``.
+
+    The trade-off of MODEL.md section 8, said when the chosen model has no feeder.
+    """
+    from ..errors import SearchLimitError
+    from ..mechanics.exits import EXIT_MODELS
+
+    out = []
+    for ex in EXIT_MODELS:
+        if ex == model.exit:
+            continue
+        try:
+            d = shortest_feeder(part, model.replace(exit=ex))
+            result = f"{d.n_fences} fence{'' if d.n_fences == 1 else 's'}" if d.feasible else "none"
+        except SearchLimitError:
+            result = "time limit reached"
+        out.append((ex, result))
+    return out
 
 
 def shortest_feeders(part: Part, model: FeederModel | None = None, *, cap: int = 200, key=None):
