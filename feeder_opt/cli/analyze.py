@@ -12,6 +12,7 @@ from rich.table import Table
 from ..analysis import PartAnalysis, analyze_part
 from ..io.jsonout import analysis_json, write_json_atomic
 from ..io.parts import read_part
+from ..textfmt import coord_text, length_text, plural
 from . import report_errors
 from .options import friction_option, json_option, symmetry_tol_option
 
@@ -26,7 +27,7 @@ def _deg(a: float) -> str:
 
 
 def _length(x: float, units: str) -> str:
-    return f"{x:.4g} {units}"
+    return length_text(x, units)
 
 
 def _part_table(a: PartAnalysis) -> Table:
@@ -36,11 +37,12 @@ def _part_table(a: PartAnalysis) -> Table:
     t.add_column("value")
     t.add_row("source", p.source or "-")
     t.add_row("vertices", f"{len(p.vertices)} (hull {len(p.hull)}, holes {len(p.holes)})")
-    hull = ", ".join(f"({x:.6g}, {y:.6g})" for x, y in p.hull[:_MAX_LISTED])
+    scale = p.geometry.radius
+    hull = ", ".join(f"({coord_text(x, scale)}, {coord_text(y, scale)})" for x, y in p.hull[:_MAX_LISTED])
     if len(p.hull) > _MAX_LISTED:
         hull += f", ... and {len(p.hull) - _MAX_LISTED} more"
     t.add_row("hull", hull)
-    t.add_row("centre of mass", f"({p.com[0]:.6g}, {p.com[1]:.6g})" + (" (given)" if p.com_given else " (area centroid)"))
+    t.add_row("centre of mass", f"({coord_text(p.com[0], scale)}, {coord_text(p.com[1], scale)})" + (" (given)" if p.com_given else " (area centroid)"))
     t.add_row("radius", _length(p.geometry.radius, p.units))
     t.add_row("symmetry", f"hull {a.symmetry}-fold, part {a.part_symmetry}-fold")
     t.add_row("friction", f"mu = {a.mu:g}, friction angle {_deg(a.friction_angle_deg)} (fences with |gamma| <= it jam)")
@@ -49,7 +51,7 @@ def _part_table(a: PartAnalysis) -> Table:
 
 def _side_table(a: PartAnalysis, sa) -> Table:
     t = Table(title=f"{sa.name} fences (gamma {'> 0' if sa.side > 0 else '< 0'}): "
-                    + ("TUMBLES, no stable edge" if sa.tumbles else f"{sa.n_stable} stable edges"),
+                    + ("TUMBLES, no stable edge" if sa.tumbles else plural(sa.n_stable, "stable edge")),
               title_justify="left")
     t.add_column("stable edge normal", justify="right")
     t.add_column("hull edge", justify="right")
@@ -122,5 +124,6 @@ def command(part, friction, fence_angle, margin, symmetry_tol, json_out):
     if json_out is not None:
         write_json_atomic(json_out, analysis_json(a))
     if json_out != "-":
-        console = Console(file=sys.stdout, width=None if sys.stdout.isatty() else 120, highlight=False)
+        console = Console(file=sys.stdout, width=None if sys.stdout.isatty() else 120, highlight=False,
+                          soft_wrap=True)  # no line breaks inside a phrase
         render_analysis(a, console)
