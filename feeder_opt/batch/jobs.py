@@ -21,7 +21,7 @@ from ..search.model import FeederModel
 STATUSES = ("ok", "infeasible", "error")
 CSV_COLUMNS = ("source", "name", "exit", "status", "n_fences", "angles_deg", "final_orientation_deg",
                "margin_deg", "seconds", "error", "reason", "friction", "angle_min_deg", "angle_max_deg",
-               "angle_step_deg", "max_fences", "symmetry_tol", "notes")
+               "angle_step_deg", "max_fences", "symmetry_tol", "notes", "on_fence_deg", "leaving_deg")
 _MODEL_COLUMNS = ("friction", "angle_min_deg", "angle_max_deg", "angle_step_deg", "max_fences")
 HARD_LIMIT_FACTOR, HARD_LIMIT_GRACE = 2.0, 10.0  # a worker's own alarm: 2 x time limit + 10 s
 _IN_WORKER = False

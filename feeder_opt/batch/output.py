@@ -59,6 +59,8 @@ def _csv_row(record: dict) -> dict:
     row.update({c: _num(model.get(c)) for c in _MODEL_COLUMNS})
     row["symmetry_tol"] = _num(part.get("symmetry_tol"))
     row["notes"] = " | ".join(record.get("notes") or [])
+    row["on_fence_deg"] = _num(final.get("on_fence_deg"))
+    row["leaving_deg"] = ":".join(_num(a) for a in final.get("leaving_deg") or [])  # LO:HI, equal when exact
     return row
 
 

@@ -14,6 +14,7 @@ from ..io.jsonout import write_json_atomic
 from ..io.parts import read_part
 from ..search import FeederModel, shortest_feeder
 from ..search.design import other_exit_results
+from ..textfmt import span_text
 from . import EXIT_NO_FEEDER, exit_with, report_errors
 from .options import AngleRange, compose, design_options, json_option, report_option, symmetry_tol_option
 
@@ -108,9 +109,8 @@ def _fence_table(design, robust) -> Table:
 
 def render_design(design, console: Console, robust=None, n_designs=None, capped=False) -> None:
     console.print(_fence_table(design, robust))
-    console.print(f"final: rests on hull edge {design.final_edge} (normal {design.final_eta:.3f} deg), "
-                  f"orientation {design.final_orientation:.3f} deg; leaves the last fence in "
-                  f"[{design.exit_band[0]:.3f}, {design.exit_band[1]:.3f}] deg")
+    console.print(f"final: rests on hull edge {design.final_edge} (normal {design.final_eta:.3f} deg); "
+                  f"on the fence {design.on_fence:.3f} deg, leaving {span_text(*design.leaving, ' deg')}")
     if design.final_clean_exit is False:
         console.print("note: the last fence's exit is unclean (MODEL.md section 3): pick the part off the "
                       "fence before its end, or it may leave in any orientation")
@@ -173,7 +173,7 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
         write_report(design, report_out, robust=rres)
         click.echo(f"wrote report {report_out}", err=True)
     console = Console(file=sys.stdout if json_out != "-" else sys.stderr, highlight=False,
-                      width=None if sys.stdout.isatty() else 120)
+                      width=None if sys.stdout.isatty() else 120, soft_wrap=True)  # no breaks inside a phrase
     if not design.feasible:
         msg = alternatives_line(p, model)
         if not design.reason.startswith("no feeder with"):

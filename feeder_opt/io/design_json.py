@@ -67,6 +67,8 @@ def design_to_json(design, *, robust=None) -> dict:
             "exit_band_deg": [round_angle(design.exit_band[0]), round_angle(design.exit_band[1])],
             "hull_edge": int(design.final_edge),
             "clean_exit": bool(design.final_clean_exit),
+            "on_fence_deg": round_angle(design.on_fence),
+            "leaving_deg": [round_angle(design.leaving[0]), round_angle(design.leaving[1])],
         }
     else:
         out["reason"] = design.reason

@@ -93,6 +93,20 @@ class FeederDesign:
     def angles(self) -> list[float]:
         return [f.angle for f in self.fences]
 
+    @property
+    def on_fence(self) -> float | None:
+        """The orientation resting on the last fence, ``theta_F`` (same as :attr:`final_orientation`)."""
+        return self.final_orientation
+
+    @property
+    def leaving(self) -> tuple | None:
+        """The orientations in which the part leaves the last fence, ``(lo, hi)`` (``lo == hi``: exactly one).
+
+        ``theta_B`` under ``belt``, ``theta_F`` under ``fence``, the band between
+        them under ``band`` (docs/model.md, section 3); the same as :attr:`exit_band`.
+        """
+        return self.exit_band
+
     def search_graph(self):
         """The explored states as a networkx DiGraph (see :func:`feeder_opt.search.graph.search_graph`)."""
         from .graph import search_graph
