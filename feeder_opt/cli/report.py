@@ -18,16 +18,17 @@ __all__ = ["command"]
 def command(design_json, out):
     """A design report (HTML or PDF) from DESIGN.json, as written by `design --json`.
 
-    The part is read again from the file the design names (part.source) and
-    the fences are re-verified before the report is written. Exit codes:
+    The part is read again from the file the design names (part.source_path,
+    absolute; else part.source beside DESIGN.json, else as given), or, if that
+    file is gone, rebuilt from the outline the JSON holds (part.vertices); the
+    fences are re-verified before the report is written. Exit codes:
     0 written, 1 invalid input (bad JSON, missing part file, ...), 2 usage error.
     """
     from ..report import write_report
-    from ..report.saved import load_design
+    from ..report.saved import load_saved
 
-    design, robust = load_design(design_json)
+    design, robust, where = load_saved(design_json)
     how = ("the fences re-verified by dense simulation" if design.feasible
            else "the saved verdict (no feeder) reported as saved")
-    write_report(design, out, robust=robust,
-                 origin=f"Rebuilt from {design_json}: the part read again from {design.part.source}, {how}.")
+    write_report(design, out, robust=robust, origin=f"Rebuilt from {design_json}: {where}, {how}.")
     click.echo(f"wrote {out}", err=True)

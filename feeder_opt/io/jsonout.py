@@ -37,6 +37,7 @@ __all__ = [
     "dumps",
     "length_out",
     "part_json",
+    "part_shape_json",
     "write_bytes_atomic",
     "write_json_atomic",
 ]
@@ -78,6 +79,24 @@ def _part_object(part: Part, left_deg, right_deg) -> dict:
         "part_symmetry": int(part.part_symmetry),
         "com_given": bool(part.com_given),
         "symmetry_tol": float(part.symmetry_tol),
+        **part_shape_json(part),
+    }
+
+
+def part_shape_json(part: Part) -> dict:
+    """The fields that let a saved design find or rebuild its part (added to the contract).
+
+    ``source_path`` is ``source`` made absolute when the JSON is written (null
+    without a file); ``vertices`` (the outline as the tool holds it:
+    counter-clockwise, duplicates dropped), ``holes`` and ``description`` are
+    written at full precision, so :func:`~feeder_opt.geometry.polygon.make_part`
+    rebuilds the same part from them when the file is gone.
+    """
+    return {
+        "source_path": None if part.source is None else os.path.abspath(part.source),
+        "description": part.description,
+        "vertices": [[float(x) + 0.0, float(y) + 0.0] for x, y in part.vertices],
+        "holes": [[[float(x) + 0.0, float(y) + 0.0] for x, y in h] for h in part.holes],
     }
 
 

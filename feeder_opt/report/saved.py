@@ -1,8 +1,9 @@
 """A design back from its saved JSON (``feeder-opt.design/1``), for ``feeder-opt report``.
 
-The JSON holds the model and the fence angles, not the part: the part is read
-again from ``part.source`` (as given, else next to the JSON file), checked
-against the saved summary, and the fences are re-verified by
+The JSON holds the model, the fence angles and the part's outline: the part
+is read again from its file (``part.source_path``, else ``part.source`` next to
+the JSON file, else as given), checked against the saved summary, or, when
+the file is gone, rebuilt from the saved outline; the fences are re-verified by
 :func:`~feeder_opt.search.design_from_fences`. A saved infeasible design is
 taken at its word (its ``reason``); a saved robustness result is restored as
 it was written, not solved again.
@@ -27,7 +28,7 @@ from ..io.parts import read_part
 from ..search import FeederModel, Fence, design_from_fences
 from ..search.design import FeederDesign
 
-__all__ = ["load_design"]
+__all__ = ["load_design", "load_saved"]
 
 
 class _Doc:
@@ -87,21 +88,50 @@ def _model(doc: _Doc) -> FeederModel:
         doc.fail(f"model: {e}")
 
 
-def _part(doc: _Doc):
-    p = doc.get(doc.data, "part", "part", dict)
+def _part_file(doc: _Doc, p: dict) -> str | None:
+    """The part file: ``part.source_path`` (absolute), else ``part.source`` beside the JSON, else as given."""
     source = doc.get(p, "source", "part.source", (str, type(None)))
-    if source is None:
-        doc.fail("'part.source' is null, so the part cannot be read again (save the design from a part file)")
-    candidates = [source]
-    if not os.path.isabs(source):
-        candidates.append(os.path.join(os.path.dirname(os.path.abspath(doc.label)), source))
-    found = next((c for c in candidates if os.path.isfile(c)), None)
-    if found is None:
-        doc.fail(f"part file '{source}' (part.source) not found")
+    absolute = doc.get(p, "source_path", "part.source_path", (str, type(None)), optional=True)
+    candidates = [c for c in (absolute, source) if c and os.path.isabs(c)]
+    if source and not os.path.isabs(source):
+        candidates += [os.path.join(os.path.dirname(os.path.abspath(doc.label)), source), source]
+    return next((c for c in candidates if os.path.isfile(c)), None)
+
+
+def _saved_part(doc: _Doc, p: dict, sym: float):
+    """The part rebuilt from the outline the JSON holds (``part.vertices``, ``holes``, ``com``), or None."""
+    if "vertices" not in p:
+        return None
+    from ..geometry.polygon import make_part
+    from ..io.parts import part_from_dict
+
+    data = {k: p[k] for k in ("vertices", "holes", "name", "units", "description") if k in p}
+    if doc.get(p, "com_given", "part.com_given", bool, optional=True, default=False):
+        data["com"] = doc.get(p, "com", "part.com", list)
+    try:
+        part = part_from_dict(data, source=f"{doc.label} (part)", symmetry_tol=sym)
+    except (ModelFormatError, ValueError) as e:
+        doc.fail(f"'part' cannot be rebuilt from its saved outline ({e})")
+    return make_part(part.vertices, com=part.com if part.com_given else None, holes=part.holes, name=part.name,
+                     units=part.units, source=None, description=part.description, symmetry_tol=sym)
+
+
+def _part(doc: _Doc):
+    """``(part, where)``: read again from its file, else rebuilt from the outline saved in the JSON."""
+    p = doc.get(doc.data, "part", "part", dict)
     try:
         sym = check_symmetry_tol(doc.get(p, "symmetry_tol", "part.symmetry_tol", Real, optional=True))
     except ValueError as e:
         doc.fail(f"'part.symmetry_tol': {e}")
+    found = _part_file(doc, p)
+    source = p.get("source")
+    if found is None:
+        part = _saved_part(doc, p, sym)
+        if part is None:
+            doc.fail("'part.source' is null, so the part cannot be read again (save the design from a part file)"
+                     if source is None else f"part file '{source}' (part.source) not found")
+        missing = "it has no part file" if source is None else f"the part file '{source}' was not found"
+        return part, f"the part rebuilt from the outline saved in the JSON ({missing})"
     part = read_part(found, symmetry_tol=sym)
     com = doc.get(p, "com", "part.com", list, optional=True)
     n = doc.get(p, "n_vertices", "part.n_vertices", int, optional=True)
@@ -110,7 +140,7 @@ def _part(doc: _Doc):
             com is not None and (len(com) != 2 or any(not isinstance(c, Real) or abs(c - x) > 1e-6 * max(1.0, scale)
                                                       for c, x in zip(com, part.com)))):
         doc.fail(f"part file '{found}' no longer matches the saved design (vertices or centre of mass changed)")
-    return part
+    return part, f"the part read again from {found}"
 
 
 def _stats(doc: _Doc) -> dict:
@@ -159,24 +189,35 @@ def _robust(doc: _Doc, design):
 def load_design(path):
     """Rebuild ``(design, robust_or_None)`` from a saved design JSON file.
 
+    The part comes from ``part.source_path``, else ``part.source`` (beside the
+    JSON file, else as given), else from the outline the JSON holds
+    (``part.vertices``); :func:`load_saved` also says which.
+
     Raises
     ------
     ModelFormatError
         Unreadable or malformed file, wrong schema, missing key, the part file
-        missing or changed, or the saved fences no longer orient the part.
+        missing (and no saved outline) or changed, or the saved fences no
+        longer orient the part.
     InvalidPartError
         The part file no longer holds a valid part.
     """
+    design, robust, _ = load_saved(path)
+    return design, robust
+
+
+def load_saved(path):
+    """``(design, robust_or_None, where)``: :func:`load_design` plus one phrase on where the part came from."""
     doc = _read(os.fspath(path))
     model = _model(doc)
     feasible = doc.get(doc.data, "feasible", "feasible", bool)
     fences = _fences(doc)
-    part = _part(doc)
+    part, where = _part(doc)
     stats = _stats(doc)
     if not feasible:
         reason = doc.get(doc.data, "reason", "reason", str, optional=True, default="")
         design = FeederDesign(part=part, model=model, feasible=False, reason=reason, **stats)
-        return design, _robust(doc, design)
+        return design, _robust(doc, design), where
     if not fences:
         doc.fail("'fences' is empty but 'feasible' is true")
     try:
@@ -184,7 +225,7 @@ def load_design(path):
     except ValueError as e:
         doc.fail(f"fences: {e}")
     except VerificationError as e:  # the JSON was edited, or the model changed since it was saved
-        detail = str(e).removeprefix(f"{part.source}: ")
-        doc.fail(f"the saved fences no longer orient the part in {part.source} ({detail})")
+        detail = str(e).removeprefix(f"{part.label}: ")
+        doc.fail(f"the saved fences no longer orient the part in {part.label} ({detail})")
     design = replace(design, fences=tuple(Fence(f.angle, m) for f, (_, m) in zip(design.fences, fences)))
-    return design, _robust(doc, design)
+    return design, _robust(doc, design), where
