@@ -24,6 +24,7 @@ from ..geometry.angles import wrap360
 from ..analysis import part_notes
 from ..mechanics.push import friction_angle, push_function
 from ..search.design import other_exit_results
+from ..textfmt import coord_text, length_text, plural, span_text
 from .layout import MARGIN_DEG, slide_length, fence_lengths
 
 __all__ = ["EXIT_INFO", "report_context", "alternatives"]
@@ -46,13 +47,8 @@ def _deg(a, digits: int = 3) -> str:
     return "—" if a is None else f"{a:.{digits}f}°"
 
 
-def _length(x: float, scale: float) -> str:
-    """A coordinate to 6 significant digits, round-off below 1e-9 of the part's size shown as 0."""
-    return f"{(0.0 if abs(x) < 1e-9 * scale else x) + 0.0:.6g}"
-
-
-def _plural(n: int, word: str) -> str:
-    return f"{n} {word}{'' if n == 1 else 's'}"
+_length = coord_text  # a coordinate: round-off below 1e-9 of the part's size shown as 0, no exponent
+_plural = plural
 
 
 def alternatives(part, model) -> list[dict]:
@@ -77,7 +73,7 @@ def _part_info(design, pfs) -> dict:
         "name": p.name, "source": p.source or "—", "description": p.description, "units": p.units,
         "vertices": f"{len(p.vertices)} (hull {len(p.hull)}, holes {len(p.holes)})",
         "com": f"({_length(p.com[0], g.radius)}, {_length(p.com[1], g.radius)}) {p.units}" + (" (given)" if p.com_given else " (area centroid)"),
-        "radius": f"{g.radius:.4g} {p.units}",
+        "radius": length_text(g.radius, p.units),
         "symmetry": f"hull {p.symmetry}-fold, part {p.part_symmetry}-fold" + (
             "" if p.symmetry_tol == tol.symmetry_rel else
             f" (found with --symmetry-tol {p.symmetry_tol:g}; the hull is symmetrised)"),
@@ -117,15 +113,15 @@ def _fence_rows(design, robust, pfs) -> list[dict]:
             "margin": "—" if f.margin_deg is None else f"±{f.margin_deg:.3f}°",
             "tolerance": f"±{tol[i]:.3f}°" if tol else None,
             "edges": _edges_cell(pfs[1 if f.angle > 0 else -1], edges), "n_edges": len(edges),
-            "push": "unbounded" if fl is None else f"{fl.push_distance:.4g} {part.units}",
-            "travel": "—" if fl is None else f"{fl.belt_travel:.4g} {part.units}",
-            "slide": "—" if fl is None else f"{slide_length(fl):.4g} {part.units}",
+            "push": "unbounded" if fl is None else length_text(fl.push_distance, part.units),
+            "travel": "—" if fl is None else length_text(fl.belt_travel, part.units),
+            "slide": "—" if fl is None else length_text(slide_length(fl), part.units),
         })
     return rows
 
 
 def _final_info(design) -> dict:
-    lo, hi = design.exit_band
+    lo, hi = design.leaving
     model = design.model
     if abs(hi - lo) < 1e-9:
         leaves = f"exactly {_deg(lo)}"
@@ -140,8 +136,8 @@ def _final_info(design) -> dict:
     sym = design.part.symmetry
     up_to = (f"Orientations are up to the hull's {sym}-fold symmetry: θF + k·{360 / sym:g}° is the same to the "
              "fences." if sym > 1 else None)
-    return {"edge": design.final_edge, "eta": _deg(design.final_eta), "theta": _deg(design.final_orientation),
-            "leaves": leaves, "clean": clean, "clean_ok": bool(design.final_clean_exit), "symmetry": up_to}
+    return {"edge": design.final_edge, "eta": _deg(design.final_eta), "theta": _deg(design.on_fence),
+            "leaving": span_text(lo, hi, "°"), "leaves": leaves, "clean": clean, "clean_ok": bool(design.final_clean_exit), "symmetry": up_to}
 
 
 def _robust_info(robust) -> dict | None:
@@ -162,14 +158,24 @@ def _robust_info(robust) -> dict | None:
 
 
 def _verdict(design) -> dict:
+    """The summary box: ``kind`` is ``verified`` (buildable), ``idealised`` (the ``fence`` model) or ``none``."""
     if not design.feasible:
         reason = design.reason or "no feeder within the depth limit"
-        return {"ok": False, "headline": "No feeder", "detail": reason[0].upper() + reason[1:] + "."}
+        return {"ok": False, "kind": "none", "headline": "No feeder",
+                "detail": reason[0].upper() + reason[1:] + "."}
     angles = ", ".join(f"{a:+.2f}°" for a in design.angles)
-    return {"ok": True, "headline": f"{design.n_fences}-fence feeder",
-            "detail": f"Fences {angles}; the part ends resting on the last fence at "
-                      f"θF = {_deg(design.final_orientation, 2)}, whatever its orientation on arrival. "
-                      "Verified by dense simulation."}
+    lo, hi = design.leaving
+    detail = (f"Fences {angles}; the part ends resting on the last fence at "
+              f"θF = {_deg(design.on_fence, 2)} (on the fence), whatever its orientation on arrival, and "
+              f"leaves it at {span_text(lo, hi, '°', 2)}. ")
+    if design.model.exit == "fence":
+        return {"ok": True, "kind": "idealised", "headline": f"{design.n_fences}-fence feeder, idealised model",
+                "detail": detail + "Verified by dense simulation under the idealised model only (every part "
+                          "leaves each fence still aligned with it; docs/model.md, section 3): no straight or "
+                          "curved-tail fence is known to do that, so this is not a buildable design. "
+                          "Design with --exit band (straight fences) or --exit belt (curved tails) to build it."}
+    return {"ok": True, "kind": "verified", "headline": f"{design.n_fences}-fence feeder",
+            "detail": detail + "Verified by dense simulation."}
 
 
 def report_context(design, robust=None, *, figures=(), origin: str | None = None) -> dict:
@@ -195,6 +201,7 @@ def report_context(design, robust=None, *, figures=(), origin: str | None = None
         "robust_columns": bool(robust is not None and robust.tolerances_deg),
         "figures": figs,
         "margin_deg": f"{MARGIN_DEG:g}",
-        "stats": {"states": design.states, "expanded": design.expanded, "ms": f"{design.seconds * 1000:.1f}",
-                  "has_search": design.search is not None},
+        # no search time on the page: the same design gives the same bytes, whether searched now or rebuilt
+        "stats": {"states": design.states, "expanded": design.expanded,
+                  "has_search": design.search is not None, "has_fences": bool(design.fences)},
     }

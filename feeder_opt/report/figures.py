@@ -53,7 +53,9 @@ def _label_edges(ax, part, edges) -> None:
     for e in (edges if len(edges) <= 24 else []):
         _, _, m, n = edge_frame(hull, e)
         x, y = m + 0.24 * a * n
-        ax.text(x, y, f"e{e}", ha="center", va="center", fontsize=7, color=MUTED, zorder=6)
+        ax.text(x, y, f"e{e}", ha="center", va="center", fontsize=9.5, color=INK, fontweight="bold", zorder=6,
+                bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.85))
+        ax.update_datalim([(x - 0.1 * a, y - 0.1 * a), (x + 0.1 * a, y + 0.1 * a)])  # keep it inside the axes
 
 
 def part_figure(design) -> ReportFigure:

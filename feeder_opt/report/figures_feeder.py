@@ -6,20 +6,22 @@ import math
 
 import numpy as np
 from matplotlib.colors import ListedColormap
+from matplotlib.text import Text
 
 from ..configmap import compose, sampled_map
 from ..geometry.angles import rad, wrap180, wrap360
 from .canvas import FINAL, INK, LEFT, MUTED, RIGHT, ReportFigure, draw_part, finish, new_figure, style
 from .layout import MARGIN_DEG, belt_layout, placed_outline
 
-__all__ = ["belt_figure", "maps_figure", "MAP_BINS"]
+__all__ = ["belt_figure", "maps_figure", "tail_points", "MAP_BINS", "TAIL_RADII"]
 
 MAP_BINS = 360  # 1-degree bins for the drawn maps
 BELT_FACE = "#F3F4F6"
 ENTRY_ORIENTATIONS = (35.0, 160.0)  # how the arriving parts are drawn (any would do)
 DILATE = 1  # drawn map cells grow this many bins up and down, so that single orientations show
 _GHOST = {"band": "; dashed: the other end of its exit band, belt-aligned",
-          "belt": "; dashed: as the curved tail turns it out, belt-aligned", "fence": ""}
+          "belt": "; dashed: as the curved tail (drawn at each fence's free end) turns it out, belt-aligned",
+          "fence": ""}
 
 
 def _nice_length(x: float) -> float:
@@ -34,25 +36,49 @@ def _draw_belt(ax, lay, units: str, scale: float) -> None:
     ax.fill_between([0, w], bottom, top, color=BELT_FACE, zorder=0, lw=0)
     for x in (0.0, w):
         ax.plot([x, x], [bottom, top], color=INK, lw=2.2, solid_capstyle="butt", zorder=1)
-    ax.text(-0.35 * a, top, "left wall", rotation=90, ha="right", va="top", fontsize=7.5, color=LEFT)
-    ax.text(w + 0.35 * a, top, "right wall", rotation=90, ha="left", va="top", fontsize=7.5, color=RIGHT)
+    ax.text(-0.35 * a, top, "left wall", rotation=90, ha="right", va="top", fontsize=9, color=LEFT)
+    ax.text(w + 0.35 * a, top, "right wall", rotation=90, ha="left", va="top", fontsize=9, color=RIGHT)
     ax.text(0.5 * w, top + 0.5 * a, "parts arrive in any orientation", ha="center", va="bottom",
-            fontsize=7.5, color=MUTED)
+            fontsize=9, color=MUTED)
     ax.annotate("", xy=(0.5 * w, top - 3.0 * a), xytext=(0.5 * w, top - 1.0 * a), zorder=1,
                 arrowprops=dict(arrowstyle="simple,head_width=1.2,head_length=1.2,tail_width=0.45",
                                 color="#B8BEC8", lw=0))
-    ax.text(0.5 * w, top - 3.2 * a, "belt", ha="center", va="top", fontsize=7.5, color=MUTED)
+    ax.text(0.5 * w, top - 3.2 * a, "belt", ha="center", va="top", fontsize=9, color=MUTED)
     bar = _nice_length(0.5 * w)
     yb = bottom - 0.5 * BAR_IN / scale
     ax.plot([0, bar], [yb, yb], color=INK, lw=1.6, solid_capstyle="butt")
-    ax.text(bar + 0.06 / scale, yb, f"{bar:g} {units}", ha="left", va="center", fontsize=7.5)
+    ax.text(bar + 0.06 / scale, yb, f"{bar:g} {units}", ha="left", va="center", fontsize=9)
 
 
-def _draw_fence(ax, f, a: float) -> None:
+TAIL_RADII = 1.0  # a curved tail's radius, in part radii
+
+
+def tail_points(free_end, direction, radius: float, n: int = 25) -> np.ndarray:
+    """A curved tail: the arc from the fence's free end, tangent to the fence, turning until parallel to the belt.
+
+    Heading changes linearly with arc length from the fence's direction to
+    straight downstream ``(0, -1)``, so the points lie on a circle of ``radius``.
+
+    >>> pts = tail_points((0.0, 0.0), (math.cos(rad(-30.0)), math.sin(rad(-30.0))), 1.0)
+    >>> bool(np.allclose(pts[-1] - pts[-2], [0, -np.hypot(*(pts[-1] - pts[-2]))], atol=1e-2))
+    True
+    """
+    h0 = math.atan2(direction[1], direction[0])
+    h1 = -0.5 * math.pi
+    hs = np.linspace(h0, h1, n)
+    ds = radius * abs(h1 - h0) / (n - 1)
+    steps = np.column_stack([np.cos(hs[:-1] + 0.5 * np.diff(hs)), np.sin(hs[:-1] + 0.5 * np.diff(hs))]) * ds
+    return np.vstack([np.asarray(free_end, dtype=float), np.asarray(free_end, dtype=float) + np.cumsum(steps, axis=0)])
+
+
+def _draw_fence(ax, f, a: float, tail: bool = False) -> None:
     colour = LEFT if f.side == "left" else RIGHT
     (x0, y0), (x1, y1) = f.wall_end, f.free_end
     t = np.array(f.direction)
     ax.plot([x0, x1], [y0, y1], color=INK, lw=2.6, solid_capstyle="round", zorder=3)
+    if tail:  # --exit belt: the curved tail turns the part out parallel to the belt
+        pts = tail_points(f.free_end, f.direction, TAIL_RADII * a)
+        ax.plot(pts[:, 0], pts[:, 1], color=INK, lw=2.6, solid_capstyle="round", zorder=3)
     if f.bound is not None and f.push_end > f.push_start:
         s, e = np.array(f.wall_end) + f.push_start * t, np.array(f.wall_end) + f.push_end * t
         ax.plot([s[0], e[0]], [s[1], e[1]], color=colour, lw=6.5, alpha=0.55, solid_capstyle="butt", zorder=2)
@@ -64,10 +90,10 @@ def _draw_fence(ax, f, a: float) -> None:
     ax.plot(x0 + sign * r * np.cos(rad(arc)), y0 - r * np.sin(rad(arc)), color=colour, lw=1.0, zorder=2)
     mid = rad(g / 2)
     ax.text(x0 + sign * 1.3 * r * math.cos(mid), y0 - 1.3 * r * math.sin(mid), f"{g:.4g}°",
-            fontsize=7, color=colour, ha="left" if sign > 0 else "right", va="center", zorder=4)
+            fontsize=8.5, color=colour, ha="left" if sign > 0 else "right", va="center", zorder=4)
     label = f"{f.index}\n{f.gamma:+.2f}°\n{f.side}" + ("\n(push\nunbounded)" if f.bound is None else "")
     ax.text(x0 - sign * 1.0 * a, 0.5 * (y0 + y1), label, ha="right" if sign > 0 else "left", va="center",
-            fontsize=8.5, color=colour, linespacing=1.25, fontweight="bold")
+            fontsize=9.5, color=colour, linespacing=1.25, fontweight="bold")
 
 
 def _place(ax, part, theta, centre, **kw) -> None:
@@ -103,6 +129,9 @@ def _draw_final(ax, design, lay, *, lw: float = 1.2, detail: bool = False) -> No
     t = np.array(last.direction)
     ends = np.array(last.wall_end) + np.outer([last.length - 4.0 * a, last.length], t)
     ax.plot(ends[:, 0], ends[:, 1], color=INK, lw=2.6, solid_capstyle="round", zorder=3)
+    if design.model.exit == "belt":
+        pts = tail_points(last.free_end, last.direction, TAIL_RADII * a)
+        ax.plot(pts[:, 0], pts[:, 1], color=INK, lw=2.6, solid_capstyle="round", zorder=3)
     d = 0.55 * a
     ax.annotate("", xy=(c[0] + d * math.cos(rad(th)), c[1] + d * math.sin(rad(th))), xytext=c, zorder=7,
                 arrowprops=dict(arrowstyle="-|>", color=FINAL, lw=0.9, shrinkA=0, shrinkB=0))
@@ -111,8 +140,8 @@ def _draw_final(ax, design, lay, *, lw: float = 1.2, detail: bool = False) -> No
         _place(ax, part, other, (c[0], c[1] - 2.4 * a), face="none", edge=FINAL, lw=0.8, z=5, ls=(0, (3, 2)))
 
 
-INSET_IN = 1.9  # close-up width (inches)
-BAR_IN, TITLE_IN = 0.35, 0.42  # room below the belt for the scale bar, and above the close-up for its title
+INSET_IN = 2.3  # close-up width (inches)
+BAR_IN, TITLE_IN = 0.35, 0.62  # room below the belt for the scale bar, and above the close-up for its title
 
 
 def _exit_inset(ax, design, lay, scale: float) -> None:
@@ -133,11 +162,27 @@ def _exit_inset(ax, design, lay, scale: float) -> None:
     for s in inset.spines.values():
         s.set_visible(True)
         s.set_color(FINAL)
-    lo, hi = design.exit_band
+    lo, hi = design.leaving
     band = f"{lo:.4g}°" if abs(hi - lo) < 1e-9 else f"{lo:.4g}° to {hi:.4g}°"
-    inset.set_title(f"leaving fence {lay.fences[-1].index}: θF = {design.final_orientation:.4g}°\n"
-                    f"exit orientation {band}", fontsize=8, color=FINAL, pad=3)
+    inset.set_title(f"fence {lay.fences[-1].index}: on the fence θF = {design.on_fence:.4g}°\n"
+                    f"leaving {band}", fontsize=10, color=FINAL, pad=4)
     ax.indicate_inset_zoom(inset, edgecolor=FINAL, alpha=0.8, lw=0.7)
+
+
+PAGE_HEIGHT_IN = 9.0  # the report shows a taller belt figure shrunk to this height
+
+
+def text_scale(belt_in: float, extra_in: float) -> float:
+    """How much to enlarge text (and the close-up) so that it keeps its size once the page shrinks the figure.
+
+    The figure is ``belt_in + k * extra_in`` tall; the page shows it at most
+    :data:`PAGE_HEIGHT_IN` tall, so ``k = belt_in / (PAGE_HEIGHT_IN - extra_in)``
+    makes the shown text exactly its nominal size (never below 1).
+
+    >>> text_scale(5.0, 3.0), text_scale(12.0, 3.0)
+    (1.0, 2.0)
+    """
+    return max(1.0, belt_in / (PAGE_HEIGHT_IN - extra_in))
 
 
 def belt_figure(design) -> ReportFigure:
@@ -145,18 +190,22 @@ def belt_figure(design) -> ReportFigure:
     lay = belt_layout(design)
     w, a = lay.width, lay.radius
     scale = max(min(2.4 / w, 7.0 / (lay.top - lay.bottom)), 1.4 / w)  # inches per unit: belt 1.4 to 2.4 in
-    pad = 1.25 / scale  # room for the fence labels beside the walls
-    low = lay.bottom - (BAR_IN + TITLE_IN + INSET_IN * 5.6 / 5.0 + 0.1) / scale
-    high = lay.top + 0.3 / scale
+    extra = BAR_IN + TITLE_IN + INSET_IN * 5.6 / 5.0 + 0.1 + 0.3 + 0.1  # inches besides the belt itself
+    k = text_scale((lay.top - lay.bottom) * scale, extra)
+    pad = 1.45 * k / scale  # room for the fence labels beside the walls
+    low = lay.bottom - (extra - 0.4) * k / scale
+    high = lay.top + 0.3 * k / scale
     with style():
         fig = new_figure((w + 2 * pad) * scale + 0.1, (high - low) * scale + 0.1)
         ax = fig.add_subplot()
-        _draw_belt(ax, lay, design.part.units, scale)
+        _draw_belt(ax, lay, design.part.units, scale / k)
         for f in lay.fences:
-            _draw_fence(ax, f, a)
+            _draw_fence(ax, f, a, tail=design.model.exit == "belt")
         _draw_entry(ax, design.part, lay)
         _draw_final(ax, design, lay, lw=0.8)
-        _exit_inset(ax, design, lay, scale)
+        _exit_inset(ax, design, lay, scale / k)
+        for t in fig.findobj(Text):  # the page shows the figure at most PAGE_HEIGHT_IN tall: text keeps its size
+            t.set_fontsize(t.get_fontsize() * k)
         ax.set_xlim(-pad, w + pad)
         ax.set_ylim(low, high)
         ax.set_aspect("equal")

@@ -1,4 +1,10 @@
-"""(d) The search tree: the states the search kept, by depth, the design's path marked."""
+"""(d) The search tree: the design's path, its siblings, and the other states counted per depth.
+
+A search can keep hundreds of states; drawing them all gives a hairball. The
+figure draws the chosen path, at each depth at most :data:`MAX_SIBLINGS` other
+states reached from the same parent (the alternatives the search weighed
+there), and under each column the number of states it does not draw.
+"""
 
 from __future__ import annotations
 
@@ -6,9 +12,10 @@ import numpy as np
 
 from .canvas import FINAL, INK, LEFT, MUTED, RIGHT, ReportFigure, finish, new_figure, style
 
-__all__ = ["tree_figure", "design_path", "drawn_nodes", "MAX_OTHER_NODES"]
+__all__ = ["tree_figure", "design_path", "drawn_nodes", "path_and_siblings", "MAX_OTHER_NODES", "MAX_SIBLINGS"]
 
-MAX_OTHER_NODES = 150  # states off the path drawn at most
+MAX_OTHER_NODES = 150  # states off the path drawn at most (drawn_nodes)
+MAX_SIBLINGS = 8  # siblings of a path state drawn at most, per depth
 ROOT = "start"
 
 
@@ -60,6 +67,29 @@ def drawn_nodes(G, path, cap: int = MAX_OTHER_NODES) -> tuple[list, int]:
     return sorted(keep, key=lambda n: (G.nodes[n]["depth"], n)), total - (len(keep) - len(on))
 
 
+def path_and_siblings(G, path, cap: int = MAX_SIBLINGS) -> tuple[list, dict]:
+    """The path, at most ``cap`` siblings per depth, and ``{depth: states not drawn}``.
+
+    A sibling of the path's state at depth ``d`` is another child of the path's
+    state at ``d - 1`` (at depth 1: any first fence). Without a path (no
+    feeder) the first ``cap`` states of depth 1 are drawn.
+    """
+    keep = list(path)
+    parents = [None, *path[:-1]] if path else [None]
+    for i, parent in enumerate(parents):
+        if parent is None:
+            children = [n for n in G.nodes if G.nodes[n]["depth"] == 1]
+        else:
+            children = [n for n in G.successors(parent) if G.nodes[n]["depth"] == i + 1]
+        keep += [n for n in sorted(set(children) - set(path))][:cap]
+    kept = set(keep)
+    hidden: dict[int, int] = {}
+    for n, d in G.nodes(data="depth"):
+        if n not in kept:
+            hidden[d] = hidden.get(d, 0) + 1
+    return sorted(kept, key=lambda n: (G.nodes[n]["depth"], n)), hidden
+
+
 def _positions(G, nodes, path) -> dict:
     """x = depth; y spreads each depth's nodes, ordered by their parents' places, the path on top."""
     pos = {ROOT: (0.0, 0.0)}
@@ -105,7 +135,7 @@ def _draw(ax, G, design, nodes, path, pos) -> None:
         (x0, y0), (x1, y1) = pos[u], pos[v]
         ax.plot([x0, x1], [y0, y1], color=INK if hot else "#C8C8C8", lw=1.8 if hot else 0.6,
                 zorder=3 if hot else 1)
-    small = len(nodes) <= 40
+    small = True  # path and siblings only: few enough to label every state
     on = set(path)
     for n in nodes:
         a = G.nodes[n]
@@ -116,10 +146,10 @@ def _draw(ax, G, design, nodes, path, pos) -> None:
                    zorder=5)
         if a["goal"]:
             ax.scatter([x], [y], s=190, marker="*", color="#F5C400", edgecolors=INK, linewidths=0.7, zorder=6)
-        if n in on or (small and len(nodes) <= 20):
+        if n in on or small:
             text = f"{a['angle']:+g}°  {{{_hull_edges(design, a)}}}"
-            ax.annotate(text, (x, y), xytext=(0, 7), textcoords="offset points", ha="center", va="bottom",
-                        fontsize=6.5 if n in on else 6, color=INK if n in on else MUTED, zorder=7,
+            ax.annotate(text, (x, y), xytext=(0, 6), textcoords="offset points", ha="center", va="bottom",
+                        fontsize=8 if n in on else 7, color=INK if n in on else "#444444", zorder=7,
                         fontweight="bold" if n in on else "normal")
 
 
@@ -133,20 +163,24 @@ def tree_figure(design, robust=None) -> ReportFigure | None:
     grid = robust.grid_angles if robust is not None and robust.grid_angles else design.angles
     path = design_path(G, grid) or sorted((n for n, p in G.nodes(data="on_path") if p),
                                           key=lambda n: G.nodes[n]["depth"])
-    nodes, left_out = drawn_nodes(G, path)
+    nodes, hidden = path_and_siblings(G, path)
     pos = _positions(G, nodes, path)
     depth = max(G.nodes[n]["depth"] for n in nodes)
     tallest = max(sum(1 for n in nodes if G.nodes[n]["depth"] == d) for d in range(1, depth + 1))
     with style():
-        fig = new_figure(min(10.0, max(6.0, 1.6 * depth + 2.6)), min(9.0, max(2.6, 0.34 * tallest + 1.2)))
+        fig = new_figure(min(10.0, max(6.0, 1.9 * depth + 2.6)), min(9.0, max(2.6, 0.42 * tallest + 1.6)))
         ax = fig.add_subplot()
         _draw(ax, G, design, nodes, path, pos)
+        low = min(y for _, y in pos.values())
+        for d, k in sorted(hidden.items()):
+            ax.text(d, low - 0.9, f"+{k} more", ha="center", va="top", fontsize=7.5, color=MUTED)
         ax.set_xticks(range(0, depth + 1), ["start"] + [str(d) for d in range(1, depth + 1)])
         ax.set_xlabel("fences so far (depth)")
         ax.set_yticks([])
         ax.spines["left"].set_visible(False)
         ax.set_xlim(-0.9, depth + 0.6)
-        ax.margins(y=0.12)
+        high = max(y for _, y in pos.values())
+        ax.set_ylim(low - (1.6 if hidden else 0.6), high + 0.9)  # room for the counts and the top labels
         for colour, name in ((LEFT, "left fence"), (RIGHT, "right fence")):
             ax.scatter([], [], s=28, color=colour, label=f"state after a {name}")
         if any(G.nodes[n]["goal"] for n in nodes):
@@ -155,7 +189,10 @@ def tree_figure(design, robust=None) -> ReportFigure | None:
         if path:
             ax.plot([], [], color=INK, lw=1.8, label="this design")
         fig.legend(loc="outside lower center", ncols=4)
-        more = f" {left_out} more states are not drawn." if left_out else ""
-        caption = (f"The {G.number_of_nodes()} states the search kept (dominance pruning, MODEL.md section 5): "
-                   f"labels give the fence angle and the hull edges still possible.{more}")
+        more = (f" {sum(hidden.values())} other states are not drawn; the count under each column says how "
+                "many at that depth." if hidden else "")
+        caption = (f"The search kept {G.number_of_nodes()} states (dominance pruning, docs/model.md section 5). "
+                   f"Drawn: this design's path (bold) and, at each depth, up to {MAX_SIBLINGS} other states "
+                   f"reached from the same parent; labels give the fence angle and the hull edges still possible."
+                   f"{more}")
         return finish(fig, "tree", "Search tree", caption)
