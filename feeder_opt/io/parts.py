@@ -38,6 +38,14 @@ def _points(value, label: str, key: str) -> list:
     return value
 
 
+def _open_ring(ring: list, label: str, key: str) -> list:
+    """``ring`` unless its last vertex repeats its first: the format closes rings itself (models/README.md)."""
+    if len(ring) > 1 and list(ring[0]) == list(ring[-1]):
+        raise ModelFormatError(f"{label}: '{key}' repeats its first vertex {json.dumps(ring[0])} at the end; "
+                               "rings are closed implicitly, drop the last vertex")
+    return ring
+
+
 def part_from_dict(data, *, source: str | None = None, symmetry_tol: float | None = None) -> Part:
     """Build a part from the decoded JSON object of a part file (``symmetry_tol``: see :func:`make_part`)."""
     label = source or "<part>"
@@ -49,11 +57,11 @@ def part_from_dict(data, *, source: str | None = None, symmetry_tol: float | Non
     unknown = sorted(set(data) - known)
     if unknown:
         raise ModelFormatError(f"{label}: unknown key '{unknown[0]}', must be one of {', '.join(sorted(known))}")
-    vertices = _points(data["vertices"], label, "vertices")
+    vertices = _open_ring(_points(data["vertices"], label, "vertices"), label, "vertices")
     holes = data.get("holes", [])
     if not isinstance(holes, list):
         raise ModelFormatError(f"{label}: 'holes' must be a list of rings, got {json_type_name(holes)}")
-    holes = [_points(h, label, f"holes[{i}]") for i, h in enumerate(holes)]
+    holes = [_open_ring(_points(h, label, f"holes[{i}]"), label, f"holes[{i}]") for i, h in enumerate(holes)]
     com = data.get("com")
     if com is not None and not (isinstance(com, list) and len(com) == 2
                                 and all(isinstance(c, Real) and not isinstance(c, bool) for c in com)):
