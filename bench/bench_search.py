@@ -193,7 +193,7 @@ def run(quick: bool) -> str:
     lines += [
         "",
         "Band parts decided at the first fence (at most 2 states kept: a 1-fence feeder, or at "
-        f"|gamma| = {ANGLE_MAX:g} some stable edge of each side exits uncleanly, MODEL.md section 3, "
+        f"|gamma| = {ANGLE_MAX:g} some stable edge of each side exits uncleanly, docs/model.md section 3, "
         "so the full first set is a dead end and no feeder exists; band times then measure set-up, "
         "not search): "
         + ", ".join(f"{n}-gons {a}/{b}" for n, (a, b) in trivial.items()) + ".",

@@ -39,7 +39,7 @@ class KnifeEdge:
     The line through the centre of mass along the fence force of hull edge
     ``hull_edge`` meets the edge within ``abs(margin_deg)`` degrees of hull
     vertex ``vertex``: whether the edge is stable (and whether the vertex
-    carries a breakpoint) rests on MODEL.md's 1e-9 degree convention alone.
+    carries a breakpoint) rests on docs/model.md's 1e-9 degree convention alone.
 
     Attributes
     ----------
@@ -201,7 +201,7 @@ def part_notes(part: Part) -> list[str]:
     if near is None:
         return []
     order, dev, suggestion = near
-    return [f"the hull is {order}-fold symmetric to within {dev:.1e} of its radius, but not to MODEL.md's 1e-9: "
+    return [f"the hull is {order}-fold symmetric to within {dev:.1e} of its radius, but not to docs/model.md's 1e-9: "
             f"--symmetry-tol {suggestion:g} treats it as {order}-fold"]
 
 
@@ -230,7 +230,7 @@ def analyze_part(part: Part, mu: float, *, fence_angle: float = 45.0, margin_deg
         Fence friction, ``mu >= 0``.
     fence_angle : float, default 45
         ``|gamma|`` of the fences whose required length is estimated
-        (MODEL.md section 7), ``0 < fence_angle < 90``.
+        (docs/model.md section 7), ``0 < fence_angle < 90``.
     margin_deg : float, default 1
         Fence lengths hold for start orientations at least this far from a breakpoint.
 

@@ -1,7 +1,7 @@
 """Configuration maps: sampled Boolean matrices, bands, kernels, code sets.
 
 The relation "a part arriving in world orientation ``theta_i`` can leave in
-``theta_f``" of one fence (MODEL.md section 6; seed, section 3), either sampled
+``theta_f``" of one fence (docs/model.md section 6; seed, section 3), either sampled
 on ``N`` bins ``[i*360/N, (i+1)*360/N)`` (:func:`sampled_map`, :func:`compose`)
 or symbolic: per stable edge ``j`` a band ``B_j`` of exit orientations and a
 kernel ``K_j`` of initial orientations (:func:`configuration_map`), composed by
@@ -9,7 +9,7 @@ the seed's code sets ``C_j = {k | K2_j meets B1_k}`` (:func:`code_sets`,
 :func:`symbolic_product`) and drawn on bins by :func:`rasterize`.
 
 A side on which the part tumbles has an empty map (no band; all False). Under
-exit ``band`` an unclean exit (MODEL.md section 3) may leave in any orientation:
+exit ``band`` an unclean exit (docs/model.md section 3) may leave in any orientation:
 its band is the whole circle, in both forms.
 
 Examples
@@ -134,7 +134,7 @@ def sampled_map(part: Part, gamma: float, mu: float, exit: str = "band", n_bins:
     gamma, mu : float
         Signed fence angle (degrees, ``0 < |gamma| < 90``) and fence friction; no jam: ``|gamma| > atan(mu)``.
     exit : {"band", "belt", "fence"}
-        Exit model (MODEL.md section 3); an unclean ``band`` exit fills the row.
+        Exit model (docs/model.md section 3); an unclean ``band`` exit fills the row.
     n_bins : int
 
     Returns
@@ -313,7 +313,7 @@ def code_sets(second: ConfigurationMap, first: ConfigurationMap, *,
               tolerance: float = tol.angle_deg) -> tuple[frozenset[int], ...]:
     """The seed's code sets ``C_j = {k | K2_j meets B1_k}``, fence ``first`` met first.
 
-    Kernels grow by ``tolerance`` at both ends before the test: MODEL.md's 1e-9
+    Kernels grow by ``tolerance`` at both ends before the test: docs/model.md's 1e-9
     degrees, as in the on-breakpoint rule; a negative value shrinks them. Returns
     one frozenset per band ``j`` of ``second``: the band indices ``k`` of ``first``.
 

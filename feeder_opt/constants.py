@@ -1,4 +1,4 @@
-"""The only tolerances of feeder-opt (MODEL.md fixes the angle ones)."""
+"""The only tolerances of feeder-opt (docs/model.md fixes the angle ones)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ class Tolerances:
     Attributes
     ----------
     angle_deg : float
-        MODEL.md's 1e-9 degrees: stable-edge and breakpoint tests, the
+        docs/model.md's 1e-9 degrees: stable-edge and breakpoint tests, the
         on-breakpoint rule and the clean-exit test all share it.
     symmetry_rel : float
         Hull symmetry: every vertex within this fraction of the largest

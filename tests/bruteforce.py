@@ -1,7 +1,7 @@
 """An independent brute-force shortest-feeder search over explicit edge sets.
 
 This is the reference the real search (:mod:`feeder_opt.search`) is checked
-against. It follows MODEL.md sections 2-4 literally and shares no code with
+against. It follows docs/model.md sections 2-4 literally and shares no code with
 ``feeder_opt.search`` (no transition tables, no arcs, no pruning):
 
 * a state is ``(signed fence angle, set of hull edge indices)``, the set
@@ -57,7 +57,7 @@ from feeder_opt.mechanics.push import push_function
 
 __all__ = ["BruteForce", "BruteResult", "brute_force_shortest", "grid_magnitudes"]
 
-TOL = 1e-9  # MODEL.md's angle tolerance (degrees)
+TOL = 1e-9  # docs/model.md's angle tolerance (degrees)
 EXITS = ("band", "belt", "fence")
 
 

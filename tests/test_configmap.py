@@ -148,7 +148,7 @@ def test_product_comparison_detects_a_wrong_code_set():
     ("band", (60.0, -60.0)), ("belt", (20.0, -30.0)), ("fence", (20.0, -20.0)),
 ])
 def test_products_collapse_like_a_known_feeder(exit, gammas):
-    # MODEL.md section 8: the 2x1 rectangle at mu = 0 has 2-fence feeders under every exit model
+    # docs/model.md section 8: the 2x1 rectangle at mu = 0 has 2-fence feeders under every exit model
     prod = symbolic_product([_symbolic("rectangle-2x1", g, 0.0, exit) for g in gammas])
     assert len(prod.reachable) == 2  # the two symmetric copies of one edge
     assert sorted(c for j in prod.reachable for c in prod.codes[j]) == [0, 1, 2, 3]

@@ -114,7 +114,7 @@ def test_final_pose_is_named_on_the_fence_and_leaving(runner, tmp_path):
     design = shortest_feeder(read_part(QUAD), FeederModel(exit="belt"))
     last = design.fences[-1]
     sigma = 1 if last.angle > 0 else -1
-    theta_f = (270.0 - last.angle - design.final_eta) % 360.0  # MODEL.md section 2
+    theta_f = (270.0 - last.angle - design.final_eta) % 360.0  # docs/model.md section 2
     theta_b = (270.0 - sigma * 90.0 - design.final_eta) % 360.0  # section 3
     assert design.on_fence == pytest.approx(theta_f) and design.leaving == pytest.approx((theta_b, theta_b))
     assert abs(theta_f - theta_b) > 1  # the two differ: that is the point
@@ -138,7 +138,7 @@ def test_band_leaving_is_the_band_between_theta_f_and_theta_b():
     design = shortest_feeder(read_part(MODELS / "rectangle-2x1.json"), FeederModel(friction=0.6))
     lo, hi = design.leaving
     g = abs(design.fences[-1].angle)
-    assert (hi - lo) % 360.0 == pytest.approx(90.0 - g)  # the band's width, MODEL.md section 3
+    assert (hi - lo) % 360.0 == pytest.approx(90.0 - g)  # the band's width, docs/model.md section 3
     assert design.on_fence in (pytest.approx(lo), pytest.approx(hi))
 
 
@@ -210,7 +210,7 @@ def test_curved_tails_are_drawn_under_belt_only(monkeypatch, exit_model, tails):
     lines = [np.column_stack(ln.get_data()) for ax in figs[0].axes for ln in ax.lines]
     found = sum(any(ln.shape == w.shape and np.allclose(ln, w) for ln in lines) for w in want)
     assert found == (len(lay.fences) if tails else 0)
-    for w in want:  # a tail leaves the fence tangentially and ends parallel to the belt (MODEL.md section 3)
+    for w in want:  # a tail leaves the fence tangentially and ends parallel to the belt (docs/model.md section 3)
         assert np.allclose(w[-1] - w[-2], [0, -np.hypot(*(w[-1] - w[-2]))], atol=1e-2 * lay.radius)
 
 
@@ -291,3 +291,45 @@ def test_a_repeated_closing_vertex_is_rejected(data, key):
 
 def test_the_same_outline_without_the_repeat_is_accepted():
     assert part_from_dict({"vertices": [[0, 0], [4, 0], [1, 2]]}) == make_part([[0, 0], [4, 0], [1, 2]])
+
+
+# ------------------------------------------------------------------ the project's own model documentation
+
+
+def _tree_files():
+    root = MODELS.parent
+    for path in sorted(root.rglob("*")):
+        rel = path.relative_to(root)
+        if path.is_file() and rel.parts[0] not in (".venv", ".git", "build") and "egg-info" not in str(rel) \
+                and path.suffix in (".py", ".md", ".j2", ".json", ".toml", ".sh", ".css", ".txt", ""):
+            yield rel, path
+
+
+def test_nothing_points_outside_the_clone_for_the_model():
+    bad = []
+    for rel, path in _tree_files():
+        text = path.read_text(errors="replace")
+        spec = "MODEL" + ".md"  # spelled apart so that this file does not match itself
+        if "../" + "shared" in text or spec in text.replace("docs/model.md", ""):
+            bad.append(str(rel))
+    assert bad == [], f"cite docs/model.md instead in: {bad}"
+
+
+def test_model_doc_has_its_sections_and_figures():
+    doc = MODELS.parent / "docs" / "model.md"
+    text = doc.read_text()
+    for n, title in enumerate(("Frames and angles", "One fence: the push function", "Leaving a fence",
+                               "A feeder and its goal", "Why arcs suffice", "Configuration maps",
+                               "Fence length"), 1):
+        assert f"## {n}. {title}" in text
+    import re
+
+    figures = re.findall(r"!\[[^\]]*\]\((figures/[^)]+)\)", text)
+    assert len(figures) == 5
+    for f in figures:
+        assert (doc.parent / f).stat().st_size > 1000, f
+
+
+def test_help_texts_cite_docs_model(runner):
+    assert "docs/model.md" in runner.invoke(main, ["--help"]).output
+    assert "docs/model.md" in runner.invoke(main, ["design", "--help"]).output

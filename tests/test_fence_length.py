@@ -1,4 +1,4 @@
-"""Fence length (MODEL.md section 7): Peshkin's bound on the push a fence must give."""
+"""Fence length (docs/model.md section 7): Peshkin's bound on the push a fence must give."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The part model: outline cleaning, hull, centre of mass, symmetry (MODEL.md sections 1, 4, 8)."""
+"""The part model: outline cleaning, hull, centre of mass, symmetry (docs/model.md sections 1, 4, 8)."""
 
 from __future__ import annotations
 
@@ -62,7 +62,7 @@ def test_section8_parts(vertices, symmetry, n_hull, com):
 
 
 def test_quadrilateral_knife_edge_geometry():
-    """MODEL.md 8: the perpendicular from the centroid to edge (5,0)-(4,2) lands exactly on (4,2)."""
+    """docs/model.md section 8: the perpendicular from the centroid to edge (5,0)-(4,2) lands exactly on (4,2)."""
     p = make_part(QUADRILATERAL)
     a, b = np.array([5.0, 0.0]), np.array([4.0, 2.0])
     t = np.dot(p.com - a, b - a) / np.dot(b - a, b - a)

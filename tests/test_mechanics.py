@@ -1,4 +1,4 @@
-"""Push functions, friction, exits and the analysis built on them (MODEL.md sections 2, 3, 8)."""
+"""Push functions, friction, exits and the analysis built on them (docs/model.md sections 2, 3, 8)."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from feeder_opt.geometry.angles import angle_of, wrap180, wrap360
 from feeder_opt.mechanics import clean_exit, exit_orientations, friction_angle, jams, next_contact_arc
 from feeder_opt.mechanics.exits import clean_threshold
 
-# ------------------------------------------------------------------ MODEL.md section 8, every row
+# ------------------------------------------------------------------ docs/model.md section 8, every row
 
 SECTION8 = [
     # vertices, mu, stable left, stable right, symmetry
@@ -88,7 +88,7 @@ def test_frictionless_breakpoints_are_vertex_directions():
 @pytest.mark.parametrize(("w", "h"), [(2, 1), (3, 1), (1, 1), (5, 2), (1, 4)])
 @pytest.mark.parametrize("mu", [0.0, 0.1, 0.3, 0.45, 0.55, 0.9, 1.5, 2.2, 3.9, 4.5])
 def test_rectangle_rule(w, h, mu):
-    """MODEL.md 8: edges of length L are stable iff mu < (L/2)/d, d the distance from c to the edge."""
+    """docs/model.md section 8: edges of length L are stable iff mu < (L/2)/d, d the distance from c to the edge."""
     p = make_part([[0, 0], [w, 0], [w, h], [0, h]])
     for side in (1, -1):
         stable = set(np.round(push_function(p, side, mu).stable_edges_deg(), 6))

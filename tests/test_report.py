@@ -160,7 +160,7 @@ def test_infeasible_page_says_why_and_what_other_exit_models_give(pages):
     _self_contained(html)
     assert "No feeder" in html and 'id="fences"' not in html
     assert {"fig-part", "fig-tree"} <= set(p.ids) and "fig-belt" not in p.ids
-    assert "idealised (<code>--exit fence</code>): 4 fences" in html  # MODEL.md section 8: triangle, fence 20-70
+    assert "idealised (<code>--exit fence</code>): 4 fences" in html  # docs/model.md section 8: triangle, fence 20-70
     assert "curved tails (<code>--exit belt</code>): none" in html
 
 

@@ -2,7 +2,7 @@
 
 Independent truths, not echoes:
 
-* the 2:1 rectangle's classes are derived by hand from the MODEL.md formulas (breakpoints
+* the 2:1 rectangle's classes are derived by hand from the docs/model.md formulas (breakpoints
   ``psi_v - sigma*atan(mu)``, exit contact normals ``nu_F = eta + sigma(x1 + x2)`` and
   ``nu_B = eta + sigma(90 + x2)``) and the LP margin must equal the closed form;
 * the LP margin is compared with a brute-force scan that only calls
@@ -427,7 +427,7 @@ def test_to_json_carries_the_certificate():
 @solver
 @pytest.mark.parametrize("name", ["quadrilateral", "l-bracket"])
 def test_knife_edge_is_not_robust_without_uncertainty(name):
-    # MODEL.md: at mu = 0 the quadrilateral's perpendicular from c lands exactly on a vertex;
+    # docs/model.md: at mu = 0 the quadrilateral's perpendicular from c lands exactly on a vertex;
     # the L-bracket has the same knife edge. Moving c by 1e-6 changes the stable edges, so no
     # margin can be certified.
     part = _part(name)
@@ -574,7 +574,7 @@ def test_uncertainty_never_increases_the_margin(name, mu, exit, unc):
 
 @solver
 def test_friction_range_across_the_short_edge_limit_is_not_robust():
-    # the short edges are stable iff mu < (L/2)/d = 0.5 (MODEL.md): [0.3, 0.6] crosses it
+    # the short edges are stable iff mu < (L/2)/d = 0.5 (docs/model.md): [0.3, 0.6] crosses it
     d = _design("rectangle-2x1", 0.3, "belt")
     assert push_function(_rect(), 1, 0.3).n_stable == 4 and push_function(_rect(), 1, 0.6).n_stable == 2
     r = tune_robustness(d, Uncertainty(friction_range=(0.3, 0.6)))

@@ -1,6 +1,6 @@
 """The shortest-feeder search against independent truths (fast; CI).
 
-* MODEL.md section 8's table, every cell, through :func:`shortest_feeder`;
+* docs/model.md section 8's table, every cell, through :func:`shortest_feeder`;
 * the exhaustive brute force of ``tests/bruteforce.py`` (explicit edge sets, no
   pruning, no code shared with ``feeder_opt.search``) on every bundled part,
   on a coarse grid here and on the full grid in ``test_search_slow.py``;
@@ -48,7 +48,7 @@ RECT = [[0, 0], [2, 0], [2, 1], [0, 1]]
 TRI = [[0, 0], [4, 0], [1, 2]]
 QUAD = [[0, 0], [5, 0], [4, 2], [1, 3]]
 
-# MODEL.md section 8: part, mu, then fence/band/belt at 1-89 and fence/band/belt at 20-70
+# docs/model.md section 8: part, mu, then fence/band/belt at 1-89 and fence/band/belt at 20-70
 TABLE = [
     ("rectangle", RECT, 0.0, (2, 2, 2, 2, 2, 2)),
     ("rectangle", RECT, 0.6, (1, 1, 1, 1, 1, 1)),
@@ -79,7 +79,7 @@ def _bundled(path: Path):
     return _PARTS[path]
 
 
-# ----------------------------------------------------------------------------- MODEL.md section 8
+# ----------------------------------------------------------------------------- docs/model.md section 8
 
 
 @pytest.mark.parametrize(("verts", "mu", "lo", "hi", "exit", "want"), TABLE_CASES)
@@ -104,7 +104,7 @@ def test_model_section8_table_brute_force(verts, mu, lo, hi, exit, want):
 
 
 def test_quadrilateral_knife_edge_moves_with_the_centre_of_mass():
-    """MODEL.md section 8: moving the quadrilateral's centre of mass by 1e-6 changes an answer."""
+    """docs/model.md section 8: moving the quadrilateral's centre of mass by 1e-6 changes an answer."""
     model = FeederModel(friction=0.0, angle_min=1, angle_max=89, exit="band")
     base = make_part(QUAD)
     answers = set()

@@ -1,4 +1,4 @@
-"""--symmetry-tol: MODEL.md's 1e-9 symmetry test, loosened on request, through every layer.
+"""--symmetry-tol: docs/model.md's 1e-9 symmetry test, loosened on request, through every layer.
 
 A regular hexagon whose coordinates are rounded to 4 decimals (as CAD exports
 often give them) is only 2-fold symmetric at 1e-9, and then no fence feeder
@@ -131,7 +131,7 @@ def test_a_jittered_regular_polygon_designs_like_the_exact_one(n, aspect, seed, 
 
 def test_analyze_and_design_suggest_the_tolerance_that_would_help(hex_file):
     runner = CliRunner()
-    hint = ("the hull is 6-fold symmetric to within 3.0e-07 of its radius, but not to MODEL.md's 1e-9: "
+    hint = ("the hull is 6-fold symmetric to within 3.0e-07 of its radius, but not to docs/model.md's 1e-9: "
             "--symmetry-tol 1e-06 treats it as 6-fold")
     r = runner.invoke(main, ["analyze", str(hex_file), "--json", "-"])
     assert r.exit_code == 0 and hint in json.loads(r.stdout)["warnings"]

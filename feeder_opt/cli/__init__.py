@@ -65,8 +65,10 @@ def report_errors(callback):
 def main() -> None:
     """Design the shortest sensorless fence parts feeder for a polygonal part.
 
-    Parts are JSON files (see models/README.md). Angles are degrees; human
-    output goes to stdout, JSON to --json FILE (or - for stdout), logs to stderr.
+    Parts are JSON files (see models/README.md); the model (frames, push
+    functions, exit models, fence length) is docs/model.md. Angles are degrees;
+    human output goes to stdout, JSON to --json FILE (or - for stdout), logs to
+    stderr.
     """
 
 

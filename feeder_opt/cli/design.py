@@ -112,7 +112,7 @@ def render_design(design, console: Console, robust=None, n_designs=None, capped=
     console.print(f"final: rests on hull edge {design.final_edge} (normal {design.final_eta:.3f} deg); "
                   f"on the fence {design.on_fence:.3f} deg, leaving {span_text(*design.leaving, ' deg')}")
     if design.final_clean_exit is False:
-        console.print("note: the last fence's exit is unclean (MODEL.md section 3): pick the part off the "
+        console.print("note: the last fence's exit is unclean (docs/model.md section 3): pick the part off the "
                       "fence before its end, or it may leave in any orientation")
     p = design.part
     if p.part_symmetry < p.symmetry:
@@ -156,7 +156,7 @@ def run_design(part, model, *, robust=False, uncertainty=None, cap=50):
 @report_errors
 def command(part, friction, angles, angle_step, exit_model, max_fences, time_limit, symmetry_tol,
             robust, friction_range, com_radius, prefer, cap, json_out, report_out):
-    """The shortest fence feeder for PART (MODEL.md), verified by simulation.
+    """The shortest fence feeder for PART (docs/model.md), verified by simulation.
 
     Exit codes: 0 found, 1 invalid input, 2 usage error, 3 no feeder within
     --max-fences (the JSON then says "feasible": false).

@@ -111,12 +111,12 @@ def friction_option(default: float = DEFAULT_FRICTION):
     return click.option(
         "--friction", "friction", type=float, default=default, show_default=True, metavar="MU",
         callback=lambda ctx, p, v: _finite(v, p, ctx, what="friction", low=0.0),
-        help="Coefficient of friction between part and fence (mu >= 0).",
+        help="Coefficient of friction between part and fence (mu >= 0; docs/model.md section 2).",
     )
 
 
 def symmetry_tol_option():
-    """``--symmetry-tol REL``: relative tolerance of the symmetry test (MODEL.md: 1e-9)."""
+    """``--symmetry-tol REL``: relative tolerance of the symmetry test (docs/model.md: 1e-9)."""
     return click.option(
         "--symmetry-tol", "symmetry_tol", type=float, default=tol.symmetry_rel, show_default=True, metavar="REL",
         callback=lambda ctx, p, v: _finite(v, p, ctx, what="symmetry tolerance", low=0.0, low_ok=False,
@@ -152,10 +152,11 @@ def angle_step_option(default: float = DEFAULT_ANGLE_STEP):
 
 
 def exit_option(default: str = DEFAULT_EXIT):
-    """``--exit band|belt|fence``: how parts leave a fence (MODEL.md section 3)."""
+    """``--exit band|belt|fence``: how parts leave a fence (docs/model.md section 3)."""
     return click.option(
         "--exit", "exit_model", type=click.Choice(EXIT_MODELS), default=default, show_default=True,
-        help="Exit model: band (straight fences), belt (curved tails), fence (idealised).",
+        help="Exit model: band (straight fences), belt (curved tails), fence (idealised); "
+             "docs/model.md section 3.",
     )
 
 

@@ -30,7 +30,7 @@ MAX_SYMMETRY_TOL = 0.01  # a looser "symmetry" would symmetrise a part that is v
 
 
 def check_symmetry_tol(value: float | None) -> float:
-    """``value`` as the relative symmetry tolerance (``None``: MODEL.md's 1e-9).
+    """``value`` as the relative symmetry tolerance (``None``: docs/model.md's 1e-9).
 
     Raises
     ------
@@ -78,7 +78,7 @@ class Part:
         Whether ``com`` came from the file (else it is the area centroid).
     description : str
     symmetry_tol : float
-        The relative tolerance the symmetry orders were found with (MODEL.md: 1e-9).
+        The relative tolerance the symmetry orders were found with (docs/model.md: 1e-9).
     """
 
     name: str
@@ -320,7 +320,7 @@ def near_symmetry(part: Part, within: float = 1e-4) -> tuple[int, float, float] 
 
 
 def _part_symmetry(poly: Polygon, com: np.ndarray, s: int, scale: float, rel: float) -> int:
-    rel = max(rel, 1e3 * tol.symmetry_rel)  # GEOS rotates in floating point: 1e3 x MODEL.md's margin at least
+    rel = max(rel, 1e3 * tol.symmetry_rel)  # GEOS rotates in floating point: 1e3 x docs/model.md's margin at least
     for sp in range(s, 1, -1):
         if s % sp:
             continue
@@ -343,7 +343,7 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
     holes : sequence of array_like
     name, units, source, description : str
     symmetry_tol : float, optional
-        Relative tolerance of the symmetry test (default MODEL.md's 1e-9): the
+        Relative tolerance of the symmetry test (default docs/model.md's 1e-9): the
         hull is ``s``-fold symmetric when every vertex lies within this fraction
         of the part's radius of a rotated one. A looser value (say 1e-5 for
         coordinates rounded to 4 decimals) treats a nearly symmetric part as

@@ -1,4 +1,4 @@
-"""Leaving a fence: the three exit models of MODEL.md section 3.
+"""Leaving a fence: the three exit models of docs/model.md section 3.
 
 With ``theta_F = 270 - gamma - eta`` (still aligned with the fence) and
 ``theta_B = 270 - sigma*90 - eta`` (edge parallel to the belt):

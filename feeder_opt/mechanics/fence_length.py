@@ -1,4 +1,4 @@
-"""How long a fence must push (MODEL.md section 7).
+"""How long a fence must push (docs/model.md section 7).
 
 A part touching a fence with hull vertex ``p`` (distance ``rho`` from the
 centre of mass) rotates so that the angle ``psi`` between the contact vector
@@ -12,7 +12,7 @@ so rotating from ``psi_0`` to ``psi_f`` takes a normal push of at most::
 The part turns from its start orientation to its resting edge through the
 normal cones of successive hull vertices; the bound is summed over them.
 With fence friction ``psi`` is measured from the *effective* normal
-``nu + sigma*phi`` (the line of the fence force, MODEL.md section 2), so the
+``nu + sigma*phi`` (the line of the fence force, docs/model.md section 2), so the
 contact vertex's ``psi`` is zero exactly on its breakpoint. The bound is exact
 for a frictionless fence; with ``mu > 0`` it is an engineering estimate.
 
@@ -53,7 +53,7 @@ class FenceLength:
     Attributes
     ----------
     gamma_deg : float
-        The fence angle ``gamma`` (signed, MODEL.md section 1).
+        The fence angle ``gamma`` (signed, docs/model.md section 1).
     mu : float
         Fence friction.
     margin_deg : float
@@ -166,7 +166,7 @@ def push_distance_from(part: Part, side: int, mu: float, nu, *, pf: PushFunction
 
 
 def fence_length(part: Part, gamma: float, mu: float, margin_deg: float = 1.0) -> FenceLength:
-    """Worst-case push a fence of angle ``gamma`` must give (MODEL.md section 7).
+    """Worst-case push a fence of angle ``gamma`` must give (docs/model.md section 7).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""The push function of one fence side (MODEL.md section 2), exactly.
+"""The push function of one fence side (docs/model.md section 2), exactly.
 
 Everything is decided by the signs of two numbers per hull edge ``j``::
 
@@ -9,7 +9,7 @@ Edge ``j`` is stable iff both exceed the tolerance; vertex ``i`` carries a
 breakpoint ``psi[i] - sigma*phi`` iff ``d_minus[i-1]`` and ``d_plus[i]`` do.
 Since ``d_minus[i-1] + d_plus[i]`` is the exterior angle at vertex ``i``
 (positive), stable edges and breakpoints alternate: every basin holds exactly
-one stable edge, with the tolerance shared as MODEL.md asks.
+one stable edge, with the tolerance shared as docs/model.md asks.
 
 Examples
 --------

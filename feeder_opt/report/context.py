@@ -52,7 +52,7 @@ _plural = plural
 
 
 def alternatives(part, model) -> list[dict]:
-    """What the other exit models give for ``part`` under ``model`` (MODEL.md section 8's trade-off)."""
+    """What the other exit models give for ``part`` under ``model`` (docs/model.md section 8's trade-off)."""
     return [{"exit": ex, "name": EXIT_INFO[ex][0], "result": result} for ex, result in other_exit_results(part, model)]
 
 
@@ -131,7 +131,7 @@ def _final_info(design) -> dict:
     if model.exit == "band":
         clean = ("The last exit is clean: the fence end leaves the resting edge touching nothing else, so the "
                  "band holds for every pressure distribution." if design.final_clean_exit else
-                 "The last exit is unclean (MODEL.md section 3): pick the part off the last fence before its end, "
+                 "The last exit is unclean (docs/model.md section 3): pick the part off the last fence before its end, "
                  "or it may leave in any orientation.")
     sym = design.part.symmetry
     up_to = (f"Orientations are up to the hull's {sym}-fold symmetry: θF + k·{360 / sym:g}° is the same to the "

@@ -8,7 +8,7 @@ raster configuration maps, deterministic for the same design.
 (a) :func:`part_figure`, (b) :func:`belt_figure`, (c) :func:`maps_figure`,
 (d) :func:`tree_figure`, (e) :func:`robust_figure`; :func:`design_figures`
 gives those that apply, in report order. Angles are degrees; the part is drawn
-in its file's frame, the belt in the world frame of MODEL.md section 1.
+in its file's frame, the belt in the world frame of docs/model.md section 1.
 """
 
 from __future__ import annotations
@@ -81,7 +81,7 @@ def part_figure(design) -> ReportFigure:
         ax.set_xlabel(f"x ({part.units})")
         ax.set_ylabel(f"y ({part.units})")
         fig.legend(loc="outside lower center", ncols=2)
-        caption = (f"{part.name} in its file's frame. Coloured bars: stable edges (MODEL.md section 2) at "
+        caption = (f"{part.name} in its file's frame. Coloured bars: stable edges (docs/model.md section 2) at "
                    f"friction {design.model.friction:g}, left fences nearer the edge, right fences outside them.")
         return finish(fig, "part", "The part", caption)
 

@@ -210,7 +210,7 @@ def belt_figure(design) -> ReportFigure:
         ax.set_ylim(low, high)
         ax.set_aspect("equal")
         ax.set_axis_off()
-        caption = (f"Top view to scale, belt moving down the page (MODEL.md section 1). Each fence spans the "
+        caption = (f"Top view to scale, belt moving down the page (docs/model.md section 1). Each fence spans the "
                    f"belt up to a gap at the far wall; the shaded stretch is the push Peshkin's bound asks for "
                    f"(section 7, starts at least {MARGIN_DEG:g}° from a breakpoint). Close-up: the part resting "
                    f"on the last fence at θF (arrow: its body +x axis)" + _GHOST[design.model.exit] + ".")

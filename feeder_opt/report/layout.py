@@ -1,4 +1,4 @@
-"""Where the report draws the belt, its fences and the part (top view, MODEL.md section 1).
+"""Where the report draws the belt, its fences and the part (top view, docs/model.md section 1).
 
 Pure geometry, no drawing: ``x`` across the belt (left wall at ``x = 0``),
 ``y`` upstream, the belt moving toward ``-y``. Fence ``gamma > 0`` hangs from

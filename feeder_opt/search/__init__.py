@@ -1,4 +1,4 @@
-"""The shortest-feeder search (MODEL.md sections 4-5)."""
+"""The shortest-feeder search (docs/model.md sections 4-5)."""
 
 from .design import FeederDesign, Fence, design_from_fences, shortest_feeder, shortest_feeders
 from .model import FeederModel

@@ -1,7 +1,7 @@
 """Breadth-first search for the shortest feeder over orientation-set states.
 
 A state is (last fence angle, set of stable edges still possible). Two
-representations, both exact (MODEL.md section 5):
+representations, both exact (docs/model.md section 5):
 
 * **arcs** — a lifted arc ``[lo, lo + w]`` of class indices; the first fence's
   full set enters as all ``K'`` cut arcs. Exact whenever every exit is clean

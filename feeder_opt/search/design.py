@@ -170,7 +170,7 @@ def _run(part: Part, model: FeederModel, collect_all: bool):
 
 
 def shortest_feeder(part: Part, model: FeederModel | None = None) -> FeederDesign:
-    """The shortest feeder for ``part`` under ``model`` (MODEL.md sections 4-5).
+    """The shortest feeder for ``part`` under ``model`` (docs/model.md sections 4-5).
 
     The returned design is verified by dense simulation; when no feeder exists
     within ``model.max_fences``, ``feasible`` is False and ``reason`` says why.
@@ -195,7 +195,7 @@ def shortest_feeder(part: Part, model: FeederModel | None = None) -> FeederDesig
 def other_exit_results(part: Part, model: FeederModel) -> list[tuple[str, str]]:
     """What each exit model other than ``model.exit`` gives for ``part``: ``(exit, "4 fences" | "none" | ...)``.
 
-    The trade-off of MODEL.md section 8, said when the chosen model has no feeder.
+    The trade-off of docs/model.md section 8, said when the chosen model has no feeder.
     """
     from ..errors import SearchLimitError
     from ..mechanics.exits import EXIT_MODELS

@@ -1,6 +1,6 @@
 """Independent checks of a fence sequence: exact edge sets and dense simulation.
 
-:func:`edge_sets` follows MODEL.md section 4 literally (explicit sets of
+:func:`edge_sets` follows docs/model.md section 4 literally (explicit sets of
 stable edges, no arcs, no symmetry classes); :func:`verify_design` pushes a
 dense set of orientations through the fences, sampling every exit band, and
 is what every printed design must pass.
@@ -42,7 +42,7 @@ def _check_sequence(fences, mu: float) -> None:
 def edge_sets(part: Part, mu: float, exit: str, fences) -> list[list[int]]:
     """``S_1 .. S_k`` as sorted basin indices of each fence's side.
 
-    An unclean ``band`` exit (MODEL.md section 3) sends the part anywhere:
+    An unclean ``band`` exit (docs/model.md section 3) sends the part anywhere:
     the next set is every stable edge of the next side.
     """
     fences = [float(g) for g in fences]
