@@ -24,14 +24,18 @@ import math
 __all__ = ["plain", "plural", "coord_text", "length_text", "span_text"]
 
 _ROUND_OFF = 1e-9  # relative to the part's size: below it a coordinate is round-off
+TINY = 1e-12  # absolute: below it plain() prints 0 rather than a dozen leading zeros
 
 
 def plain(x: float, digits: int = 4) -> str:
-    """``x`` to ``digits`` significant digits in fixed notation, never an exponent (large values keep every integer digit)."""
+    """``x`` to ``digits`` significant digits in fixed notation, never an exponent.
+
+    Large values keep every integer digit; below :data:`TINY` in size a value prints as ``0``.
+    """
     x = float(x)
     if not math.isfinite(x):
         return str(x)
-    if x == 0.0:
+    if abs(x) < TINY:
         return "0"
     decimals = max(0, digits - 1 - math.floor(math.log10(abs(x))))
     text = f"{x:.{decimals}f}"
@@ -50,7 +54,7 @@ def coord_text(x: float, scale: float, digits: int = 6) -> str:
     x = float(x)
     if abs(x) < _ROUND_OFF * max(abs(float(scale)), 1e-300):
         return "0"
-    return plain(x, digits) if abs(x) >= 1e-4 * abs(scale) else plain(x, 2)
+    return plain(x, digits)
 
 
 def length_text(x: float, units: str, digits: int = 4) -> str:
