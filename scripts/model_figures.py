@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Draw the figures of docs/model.md into docs/figures/ (run: .venv/bin/python scripts/model_figures.py).
+"""Draw the figures of docs/model.md into docs/figures/ (run: .venv/bin/python scripts/model_figures.py [OUTDIR]).
 
 Every figure is computed by feeder-opt itself (push functions, exit
 orientations, configuration maps, Peshkin's push bound) for the bundled test
@@ -39,11 +39,12 @@ def figure(w: float, h: float, **kw) -> Figure:
 
 def save(fig: Figure, name: str) -> None:
     path = OUT / name
+    OUT.mkdir(parents=True, exist_ok=True)
     if name.endswith(".svg"):
         fig.savefig(path, format="svg", metadata={"Date": None, "Creator": None})
     else:
         fig.savefig(path, format="png", dpi=150, metadata={"Software": None})
-    print(f"wrote {path.relative_to(ROOT)}")
+    print(f"wrote {path}")
 
 
 def placed(part, theta: float, centre) -> np.ndarray:
@@ -235,7 +236,9 @@ def fence_length_figure(part) -> None:
 
 
 def main() -> None:
-    OUT.mkdir(parents=True, exist_ok=True)
+    global OUT
+    if len(sys.argv) > 1:
+        OUT = Path(sys.argv[1])
     quad = read_part(ROOT / "models" / "quadrilateral.json")
     frames_figure(quad)
     push_figure(quad)

@@ -333,3 +333,18 @@ def test_model_doc_has_its_sections_and_figures():
 def test_help_texts_cite_docs_model(runner):
     assert "docs/model.md" in runner.invoke(main, ["--help"]).output
     assert "docs/model.md" in runner.invoke(main, ["design", "--help"]).output
+
+
+@pytest.mark.slow
+def test_model_figures_are_what_the_script_draws(tmp_path):
+    import subprocess
+    import sys
+
+    root = MODELS.parent
+    r = subprocess.run([sys.executable, str(root / "scripts" / "model_figures.py"), str(tmp_path)],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    drawn = sorted(p.name for p in tmp_path.iterdir())
+    assert drawn == sorted(p.name for p in (root / "docs" / "figures").iterdir())
+    for name in drawn:  # deterministic output: regenerate with the script after changing it
+        assert (tmp_path / name).read_bytes() == (root / "docs" / "figures" / name).read_bytes(), name
