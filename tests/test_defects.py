@@ -348,3 +348,27 @@ def test_model_figures_are_what_the_script_draws(tmp_path):
     assert drawn == sorted(p.name for p in (root / "docs" / "figures").iterdir())
     for name in drawn:  # deterministic output: regenerate with the script after changing it
         assert (tmp_path / name).read_bytes() == (root / "docs" / "figures" / name).read_bytes(), name
+
+
+# ------------------------------------------------------------------ the test commands
+
+
+def test_ci_runs_the_readme_ci_command_and_the_default_is_quick():
+    import subprocess
+
+    root = MODELS.parent
+    readme = (root / "README.md").read_text()
+    assert "./scripts/test.sh --all      # the whole suite with the slow cross-checks: exactly what CI runs" in readme
+    ci = [ln.strip() for ln in (root / ".ci" / "run").read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    assert ci[-1] == "./scripts/test.sh --all"
+    assert "min" in readme[readme.index("| command | tests | wall | CPU (user + sys) |"):][:400]
+
+    def collected(*args):
+        r = subprocess.run([str(root / "scripts" / "test.sh"), "-n", "0", "--co",
+                            "tests/test_defects.py", *args], cwd=root, capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stdout + r.stderr
+        return [ln for ln in r.stdout.splitlines() if "::" in ln]
+
+    quick, everything = collected(), collected("--all")
+    slow = [t for t in everything if "test_model_figures_are_what_the_script_draws" in t]
+    assert slow and not set(slow) & set(quick) and set(quick) < set(everything)
