@@ -372,3 +372,21 @@ def test_ci_runs_the_readme_ci_command_and_the_default_is_quick():
     quick, everything = collected(), collected("--all")
     slow = [t for t in everything if "test_model_figures_are_what_the_script_draws" in t]
     assert slow and not set(slow) & set(quick) and set(quick) < set(everything)
+
+
+def test_resume_of_a_csv_written_before_the_new_columns(runner, tmp_path):
+    full = tmp_path / "full.csv"
+    args = ["batch", str(MODELS / "square.json"), str(MODELS / "rectangle-2x1.json"), "--workers", "1"]
+    assert runner.invoke(main, [*args, "--out", str(full)]).exit_code == 0
+    with full.open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0][-2:] == ["on_fence_deg", "leaving_deg"]
+    old = tmp_path / "old.csv"
+    with old.open("w", newline="") as fh:  # the file an earlier version wrote: no last two columns, one row done
+        csv.writer(fh, lineterminator="\n").writerows([r[:-2] for r in rows[:2]])
+    r = runner.invoke(main, [*args, "--out", str(old), "--resume"])
+    assert r.exit_code == 0, r.output
+    assert "resumed: 1 record kept" in r.output and "1 designed" in r.output
+    with old.open(newline="") as fh:
+        got = list(csv.DictReader(fh))
+    assert len(got) == 2 and got[0]["on_fence_deg"] == "" and got[1]["on_fence_deg"] != ""

@@ -105,14 +105,19 @@ def _read_jsonl(path: str, text: str, model_of) -> dict:
     return out
 
 
+_OLDEST_CSV = CSV_COLUMNS.index("notes") + 1  # the header before on_fence_deg and leaving_deg were added
+
+
 def _read_csv(path: str, text: str, model_of) -> dict:
     rows = csv.DictReader(io.StringIO(text))
-    if tuple(rows.fieldnames or ()) != CSV_COLUMNS:
+    header = tuple(rows.fieldnames or ())
+    if len(header) < _OLDEST_CSV or header != CSV_COLUMNS[:len(header)]:  # columns are only added at the end
         raise ModelFormatError(f"{path}: not a feeder-opt batch CSV, expected the header {','.join(CSV_COLUMNS)}")
     out = {}
     for n, row in enumerate(rows, 2):
         if row["status"] not in STATUSES or None in row.values():
             raise ModelFormatError(f"{path}: line {n} is not a feeder-opt batch record")
+        row = {**dict.fromkeys(CSV_COLUMNS, ""), **row}  # a file from before a column was added: empty there
         want = {c: _num(v) for c, v in model_of(row["exit"]).items()}
         _check_model(path, n, {**row, "symmetry_tol": row["symmetry_tol"] or want.get("symmetry_tol")}, want)
         key = (os.path.normpath(row["source"] or row["name"]), row["exit"])
