@@ -310,7 +310,7 @@ def test_nothing_points_outside_the_clone_for_the_model():
     for rel, path in _tree_files():
         text = path.read_text(errors="replace")
         spec = "MODEL" + ".md"  # spelled apart so that this file does not match itself
-        if "../" + "shared" in text or spec in text.replace("docs/model.md", ""):
+        if "../" + "shared" in text or spec in text.replace("docs/model.md", "") or "CONTRACTS" + ".md" in text:
             bad.append(str(rel))
     assert bad == [], f"cite docs/model.md instead in: {bad}"
 

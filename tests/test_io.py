@@ -1,4 +1,4 @@
-"""Part files in (CONTRACTS.md "Part files") and JSON out (analysis document, atomic writes)."""
+"""Part files in (models/README.md) and JSON out (analysis document, atomic writes)."""
 
 from __future__ import annotations
 

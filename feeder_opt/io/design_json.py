@@ -1,4 +1,4 @@
-"""The design JSON of CONTRACTS.md (``"schema": "feeder-opt.design/1"``).
+"""The design JSON (``"schema": "feeder-opt.design/1"``).
 
 Fields are only ever added, never renamed. Beyond the contract a design also
 carries ``reason`` (why there is no feeder), per-fence ``edges`` (the hull
@@ -36,7 +36,7 @@ def _fence_json(i: int, fence, edges, part, mu: float) -> dict:
 
 
 def design_to_json(design, *, robust=None) -> dict:
-    """The design as CONTRACTS.md's design JSON (a plain dict).
+    """The design as the design JSON (a plain dict).
 
     ``robust`` is an optional :class:`~feeder_opt.robust.RobustResult` whose
     summary is added under ``"robust"``. ``"notes"`` (added to the contract)

@@ -1,4 +1,4 @@
-"""JSON out (CONTRACTS.md): the ``part`` object, the analysis document, atomic writes.
+"""JSON out: the ``part`` object, the analysis document, atomic writes.
 
 Angles are in [0, 360) and rounded to :data:`ANGLE_DECIMALS` decimals;
 lengths to :data:`LENGTH_DECIMALS`. Fields are only ever added, never renamed.
@@ -101,7 +101,7 @@ def part_shape_json(part: Part) -> dict:
 
 
 def part_json(part: Part, mu: float) -> dict:
-    """CONTRACTS.md's design-JSON ``part`` object for ``part`` under fence friction ``mu``.
+    """The design JSON's ``part`` object for ``part`` under fence friction ``mu``.
 
     Adds ``part_symmetry`` (``s'``), ``com_given`` and ``symmetry_tol`` (the
     tolerance the symmetry was found with) to the contract's fields.

@@ -1,4 +1,4 @@
-"""Part files (CONTRACTS.md "Part files"): JSON now.
+"""Part files (models/README.md, "The part file format"): JSON now.
 
 Examples
 --------

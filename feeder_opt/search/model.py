@@ -24,7 +24,7 @@ __all__ = ["FeederModel"]
 
 @dataclass(frozen=True)
 class FeederModel:
-    """What the search may use (CONTRACTS.md defaults).
+    """What the search may use (the command line's defaults).
 
     Attributes
     ----------
@@ -84,7 +84,7 @@ class FeederModel:
         return replace(self, **changes)
 
     def to_json(self) -> dict:
-        """CONTRACTS.md design JSON ``model`` object."""
+        """The design JSON's ``model`` object."""
         return {
             "friction": self.friction,
             "angle_min_deg": self.angle_min,
