@@ -100,7 +100,7 @@ def test_design_report_gives_the_same_bytes_twice(runner, tmp_path):
     pages = []
     for i in range(2):
         out = tmp_path / f"r{i}.html"
-        r = runner.invoke(main, ["design", str(QUAD), "--exit", "belt", "--report", str(out)])
+        r = runner.invoke(main, ["design", str(MODELS / "rectangle-2x1.json"), "--report", str(out)])
         assert r.exit_code == 0, r.output
         pages.append(out.read_bytes())
     assert pages[0] == pages[1]
@@ -146,7 +146,7 @@ def test_band_leaving_is_the_band_between_theta_f_and_theta_b():
 
 
 def test_idealised_design_gets_its_own_box_not_the_verified_one():
-    part = read_part(QUAD)
+    part = read_part(MODELS / "rectangle-2x1.json")
     ideal = render_html(shortest_feeder(part, FeederModel(exit="fence")))
     built = render_html(shortest_feeder(part, FeederModel(exit="belt")))
     assert 'class="verdict idealised"' in ideal and "idealised model" in ideal and "not a buildable design" in ideal
