@@ -14,6 +14,7 @@ from ..io.jsonout import write_json_atomic
 from ..io.parts import read_part
 from ..search import FeederModel, shortest_feeder
 from ..search.design import other_exit_results
+from ..textfmt import span_text
 from . import EXIT_NO_FEEDER, exit_with, report_errors
 from .options import AngleRange, compose, design_options, json_option, report_option, symmetry_tol_option
 
@@ -108,11 +109,10 @@ def _fence_table(design, robust) -> Table:
 
 def render_design(design, console: Console, robust=None, n_designs=None, capped=False) -> None:
     console.print(_fence_table(design, robust))
-    console.print(f"final: rests on hull edge {design.final_edge} (normal {design.final_eta:.3f} deg), "
-                  f"orientation {design.final_orientation:.3f} deg; leaves the last fence in "
-                  f"[{design.exit_band[0]:.3f}, {design.exit_band[1]:.3f}] deg")
+    console.print(f"final: rests on hull edge {design.final_edge} (normal {design.final_eta:.3f} deg); "
+                  f"on the fence {design.on_fence:.3f} deg, leaving {span_text(*design.leaving, ' deg')}")
     if design.final_clean_exit is False:
-        console.print("note: the last fence's exit is unclean (MODEL.md section 3): pick the part off the "
+        console.print("note: the last fence's exit is unclean (docs/model.md section 3): pick the part off the "
                       "fence before its end, or it may leave in any orientation")
     p = design.part
     if p.part_symmetry < p.symmetry:
@@ -156,7 +156,7 @@ def run_design(part, model, *, robust=False, uncertainty=None, cap=50):
 @report_errors
 def command(part, friction, angles, angle_step, exit_model, max_fences, time_limit, symmetry_tol,
             robust, friction_range, com_radius, prefer, cap, json_out, report_out):
-    """The shortest fence feeder for PART (MODEL.md), verified by simulation.
+    """The shortest fence feeder for PART (docs/model.md), verified by simulation.
 
     Exit codes: 0 found, 1 invalid input, 2 usage error, 3 no feeder within
     --max-fences (the JSON then says "feasible": false).
@@ -173,7 +173,7 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
         write_report(design, report_out, robust=rres)
         click.echo(f"wrote report {report_out}", err=True)
     console = Console(file=sys.stdout if json_out != "-" else sys.stderr, highlight=False,
-                      width=None if sys.stdout.isatty() else 120)
+                      width=None if sys.stdout.isatty() else 120, soft_wrap=True)  # no breaks inside a phrase
     if not design.feasible:
         msg = alternatives_line(p, model)
         if not design.reason.startswith("no feeder with"):

@@ -1,4 +1,4 @@
-"""JSON out (CONTRACTS.md): the ``part`` object, the analysis document, atomic writes.
+"""JSON out: the ``part`` object, the analysis document, atomic writes.
 
 Angles are in [0, 360) and rounded to :data:`ANGLE_DECIMALS` decimals;
 lengths to :data:`LENGTH_DECIMALS`. Fields are only ever added, never renamed.
@@ -37,6 +37,7 @@ __all__ = [
     "dumps",
     "length_out",
     "part_json",
+    "part_shape_json",
     "write_bytes_atomic",
     "write_json_atomic",
 ]
@@ -78,11 +79,29 @@ def _part_object(part: Part, left_deg, right_deg) -> dict:
         "part_symmetry": int(part.part_symmetry),
         "com_given": bool(part.com_given),
         "symmetry_tol": float(part.symmetry_tol),
+        **part_shape_json(part),
+    }
+
+
+def part_shape_json(part: Part) -> dict:
+    """The fields that let a saved design find or rebuild its part (added to the contract).
+
+    ``source_path`` is ``source`` made absolute when the JSON is written (null
+    without a file); ``vertices`` (the outline as the tool holds it:
+    counter-clockwise, duplicates dropped), ``holes`` and ``description`` are
+    written at full precision, so :func:`~feeder_opt.geometry.polygon.make_part`
+    rebuilds the same part from them when the file is gone.
+    """
+    return {
+        "source_path": None if part.source is None else os.path.abspath(part.source),
+        "description": part.description,
+        "vertices": [[float(x) + 0.0, float(y) + 0.0] for x, y in part.vertices],
+        "holes": [[[float(x) + 0.0, float(y) + 0.0] for x, y in h] for h in part.holes],
     }
 
 
 def part_json(part: Part, mu: float) -> dict:
-    """CONTRACTS.md's design-JSON ``part`` object for ``part`` under fence friction ``mu``.
+    """The design JSON's ``part`` object for ``part`` under fence friction ``mu``.
 
     Adds ``part_symmetry`` (``s'``), ``com_given`` and ``symmetry_tol`` (the
     tolerance the symmetry was found with) to the contract's fields.

@@ -8,7 +8,7 @@ raster configuration maps, deterministic for the same design.
 (a) :func:`part_figure`, (b) :func:`belt_figure`, (c) :func:`maps_figure`,
 (d) :func:`tree_figure`, (e) :func:`robust_figure`; :func:`design_figures`
 gives those that apply, in report order. Angles are degrees; the part is drawn
-in its file's frame, the belt in the world frame of MODEL.md section 1.
+in its file's frame, the belt in the world frame of docs/model.md section 1.
 """
 
 from __future__ import annotations
@@ -53,7 +53,9 @@ def _label_edges(ax, part, edges) -> None:
     for e in (edges if len(edges) <= 24 else []):
         _, _, m, n = edge_frame(hull, e)
         x, y = m + 0.24 * a * n
-        ax.text(x, y, f"e{e}", ha="center", va="center", fontsize=7, color=MUTED, zorder=6)
+        ax.text(x, y, f"e{e}", ha="center", va="center", fontsize=9.5, color=INK, fontweight="bold", zorder=6,
+                bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.85))
+        ax.update_datalim([(x - 0.1 * a, y - 0.1 * a), (x + 0.1 * a, y + 0.1 * a)])  # keep it inside the axes
 
 
 def part_figure(design) -> ReportFigure:
@@ -79,7 +81,7 @@ def part_figure(design) -> ReportFigure:
         ax.set_xlabel(f"x ({part.units})")
         ax.set_ylabel(f"y ({part.units})")
         fig.legend(loc="outside lower center", ncols=2)
-        caption = (f"{part.name} in its file's frame. Coloured bars: stable edges (MODEL.md section 2) at "
+        caption = (f"{part.name} in its file's frame. Coloured bars: stable edges (docs/model.md section 2) at "
                    f"friction {design.model.friction:g}, left fences nearer the edge, right fences outside them.")
         return finish(fig, "part", "The part", caption)
 
