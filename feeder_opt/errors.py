@@ -10,6 +10,7 @@ from __future__ import annotations
 __all__ = [
     "FeederError",
     "InvalidPartError",
+    "LayoutFitError",
     "ModelFormatError",
     "NoFeederError",
     "SearchLimitError",
@@ -27,6 +28,10 @@ class InvalidPartError(FeederError, ValueError):
 
     The message names the file (or ``<part>`` when there is none) and the problem.
     """
+
+
+class LayoutFitError(FeederError, ValueError):
+    """A feeder does not fit the belt: names the fence and the smallest belt width that works."""
 
 
 class ModelFormatError(FeederError, ValueError):

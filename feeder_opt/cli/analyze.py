@@ -13,7 +13,7 @@ from ..analysis import PartAnalysis, analyze_part
 from ..io.jsonout import analysis_json, write_json_atomic
 from ..io.parts import read_part
 from . import report_errors
-from .options import friction_option, json_option, symmetry_tol_option
+from .options import cad_options, friction_option, json_option, symmetry_tol_option
 
 __all__ = ["command", "render_analysis"]
 
@@ -109,16 +109,18 @@ def render_analysis(a: PartAnalysis, console: Console) -> None:
               default=1.0, show_default=True, metavar="DEG",
               help="Fence lengths hold for start orientations at least this far from a breakpoint.")
 @symmetry_tol_option()
+@cad_options()
 @json_option()
 @report_errors
-def command(part, friction, fence_angle, margin, symmetry_tol, json_out):
+def command(part, friction, fence_angle, margin, symmetry_tol, chord_tol, layer, element, json_out):
     """Hull, centre of mass, symmetry, stable edges and breakpoints of PART.
 
     For left and right fences: the stable edges (with the least |gamma| at
     which each leaves a straight fence cleanly), the breakpoints, whether the
     part tumbles, knife-edge warnings, and the push a fence must give.
     """
-    a = analyze_part(read_part(part, symmetry_tol=symmetry_tol), friction, fence_angle=fence_angle, margin_deg=margin)
+    p = read_part(part, symmetry_tol=symmetry_tol, chord_tol=chord_tol, layer=layer, element=element)
+    a = analyze_part(p, friction, fence_angle=fence_angle, margin_deg=margin)
     if json_out is not None:
         write_json_atomic(json_out, analysis_json(a))
     if json_out != "-":

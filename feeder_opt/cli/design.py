@@ -15,7 +15,7 @@ from ..io.parts import read_part
 from ..search import FeederModel, shortest_feeder
 from ..search.design import other_exit_results
 from . import EXIT_NO_FEEDER, exit_with, report_errors
-from .options import AngleRange, compose, design_options, json_option, report_option, symmetry_tol_option
+from .options import AngleRange, cad_options, compose, design_options, json_option, report_option, symmetry_tol_option
 
 __all__ = ["command", "robust_options", "build_model", "build_uncertainty", "alternatives_line", "run_design"]
 
@@ -150,18 +150,20 @@ def run_design(part, model, *, robust=False, uncertainty=None, cap=50):
 @click.argument("part", metavar="PART")
 @design_options()
 @symmetry_tol_option()
+@cad_options()
 @robust_options()
 @json_option()
 @report_option()
+@layout_options()
 @report_errors
-def command(part, friction, angles, angle_step, exit_model, max_fences, time_limit, symmetry_tol,
-            robust, friction_range, com_radius, prefer, cap, json_out, report_out):
+def command(part, friction, angles, angle_step, exit_model, max_fences, time_limit, symmetry_tol, chord_tol, layer,
+            element, robust, friction_range, com_radius, prefer, cap, json_out, report_out, belt_width, layout_out):
     """The shortest fence feeder for PART (MODEL.md), verified by simulation.
 
     Exit codes: 0 found, 1 invalid input, 2 usage error, 3 no feeder within
     --max-fences (the JSON then says "feasible": false).
     """
-    p = read_part(part, symmetry_tol=symmetry_tol)
+    p = read_part(part, symmetry_tol=symmetry_tol, chord_tol=chord_tol, layer=layer, element=element)
     model = build_model(friction, angles, angle_step, exit_model, max_fences, time_limit)
     unc = build_uncertainty(friction_range, com_radius, prefer) if robust else None
     design, rres, n, capped = run_design(p, model, robust=robust, uncertainty=unc, cap=cap)

@@ -47,6 +47,7 @@ __all__ = [
     "report_option",
     "suffix_callback",
     "design_options",
+    "cad_options",
     "compose",
 ]
 
@@ -203,4 +204,18 @@ def design_options():
     return compose(
         friction_option(), angles_option(), angle_step_option(), exit_option(),
         max_fences_option(), time_limit_option(),
+    )
+
+
+def cad_options():
+    """``--chord-tol TOL``, ``--layer NAME``, ``--element ID``: how DXF and SVG parts are read."""
+    return compose(
+        click.option("--chord-tol", "chord_tol", type=float, default=0.01, show_default=True, metavar="TOL",
+                     callback=lambda ctx, p, v: _finite(v, p, ctx, what="chord tolerance", low=0.0, low_ok=False),
+                     help="DXF/SVG parts: flatten curves so no chord is further than TOL from its curve "
+                          "(part units); line and arc ends closer than TOL are joined."),
+        click.option("--layer", "layer", default=None, metavar="NAME",
+                     help="DXF parts: read only this layer (when the drawing holds several parts)."),
+        click.option("--element", "element", default=None, metavar="ID",
+                     help="SVG parts: read only the element with this id (a shape or a group)."),
     )

@@ -79,6 +79,10 @@ class Part:
     description : str
     symmetry_tol : float
         The relative tolerance the symmetry orders were found with (MODEL.md: 1e-9).
+    read_options : tuple
+        How a CAD file was read, as ``(key, value)`` pairs (format, layer or
+        element, chord tolerance), so that it can be read again the same way;
+        empty for JSON parts and parts made in code.
     """
 
     name: str
@@ -93,6 +97,7 @@ class Part:
     com_given: bool = False
     description: str = ""
     symmetry_tol: float = tol.symmetry_rel
+    read_options: tuple = ()
 
     def __eq__(self, other):
         if not isinstance(other, Part):

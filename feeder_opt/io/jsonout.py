@@ -78,6 +78,7 @@ def _part_object(part: Part, left_deg, right_deg) -> dict:
         "part_symmetry": int(part.part_symmetry),
         "com_given": bool(part.com_given),
         "symmetry_tol": float(part.symmetry_tol),
+        **({"read_options": dict(part.read_options)} if part.read_options else {}),
     }
 
 

@@ -1,4 +1,4 @@
-"""Part files (CONTRACTS.md "Part files"): JSON now.
+"""Part files (CONTRACTS.md "Part files"): JSON here, DXF and SVG through :mod:`feeder_opt.io.cadparts`.
 
 Examples
 --------
@@ -23,7 +23,7 @@ from .jsonin import json_type_name, read_json_file
 
 __all__ = ["read_part", "part_from_dict", "SUPPORTED_SUFFIXES"]
 
-SUPPORTED_SUFFIXES = (".json",)
+SUPPORTED_SUFFIXES = (".json", ".dxf", ".svg")
 
 
 def _points(value, label: str, key: str) -> list:
@@ -69,8 +69,14 @@ def part_from_dict(data, *, source: str | None = None, symmetry_tol: float | Non
     )
 
 
-def read_part(path, *, symmetry_tol: float | None = None) -> Part:
+def read_part(path, *, symmetry_tol: float | None = None, chord_tol: float | None = None,
+              layer: str | None = None, element: str | None = None) -> Part:
     """Read a part file (format by extension); ``symmetry_tol`` as in :func:`make_part`.
+
+    ``.dxf`` and ``.svg`` files take ``chord_tol`` (curve flattening, default
+    0.01 in the part's units), ``layer`` (DXF) and ``element`` (SVG id) to
+    pick one part; see :func:`feeder_opt.io.cadparts.read_cad_part`. JSON
+    files ignore them.
 
     Raises
     ------
@@ -83,5 +89,9 @@ def read_part(path, *, symmetry_tol: float | None = None) -> Part:
     ext = os.path.splitext(label)[1].lower()
     if ext not in SUPPORTED_SUFFIXES:
         raise ModelFormatError(f"{label}: unsupported part format '{ext or '(none)'}', must be one of {', '.join(SUPPORTED_SUFFIXES)}")
+    if ext != ".json":
+        from .cadparts import read_cad_part
+
+        return read_cad_part(label, symmetry_tol=symmetry_tol, chord_tol=chord_tol, layer=layer, element=element)
     data = read_json_file(label, "a part file")
     return part_from_dict(data, source=label, symmetry_tol=symmetry_tol)
