@@ -111,7 +111,7 @@ def test_invalid_part_files(tmp_path, content, exception, match):
 
 @pytest.mark.parametrize(("name", "setup", "match"), [
     ("missing.json", None, r"no such file$"),
-    ("part.txt", "{}", r"unsupported part format '\.txt', must be one of \.json$"),
+    ("part.txt", "{}", r"unsupported part format '\.txt', must be one of \.json, \.dxf, \.svg$"),
     ("part", "{}", r"unsupported part format '\(none\)'"),
     ("dir.json", "mkdir", r"is a directory, not a part file$"),
     ("latin1.json", b'{"name": "\xe9", "vertices": []}', r"not a UTF-8 text file$"),

@@ -36,6 +36,7 @@ class _Settings:
     cap: int = 50
     reports: str | None = None  # folder for one HTML report per (part, exit model)
     symmetry_tol: float = tol.symmetry_rel  # for part files (see make_part)
+    read_options: tuple = ()  # DXF/SVG part files: (key, value) pairs for read_part (chord_tol, layer, element)
 
 
 @dataclass(frozen=True)
@@ -162,7 +163,8 @@ def _design_job(job: _Job, settings: _Settings) -> dict:
     part = None
     try:
         with _hard_limit(model.time_limit):
-            part = job.item if isinstance(job.item, Part) else read_part(job.item, symmetry_tol=settings.symmetry_tol)
+            part = job.item if isinstance(job.item, Part) else read_part(
+                job.item, symmetry_tol=settings.symmetry_tol, **dict(settings.read_options))
             record = _design_record(part, model, settings, job)
             json.dumps(record, allow_nan=False)  # a record that cannot be written is an error now
     except _HardTimeout as e:

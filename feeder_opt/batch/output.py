@@ -10,7 +10,7 @@ import os
 import sys
 import time
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ..errors import ModelFormatError
 from ..io.jsonout import write_text_atomic
@@ -200,7 +200,7 @@ class _Output:
 def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None, resume: bool = False,
               exits=None, workers: int | None = None, robust: bool = False, uncertainty=None, cap: int = 50,
               checkpoint_seconds: float = 2.0, on_result=None, stream=None, reports=None,
-              symmetry_tol: float | None = None) -> BatchRun:
+              symmetry_tol: float | None = None, cad_options: dict | None = None) -> BatchRun:
     """Design every part file under ``paths`` and write one record per (part, exit model).
 
     ``out`` ends in ``.jsonl`` or ``.csv``; without it, JSON lines go to ``stream``
@@ -214,7 +214,9 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
     designed part also gets an HTML report there, and ``index.html`` in it lists
     every record with a link to its report (written at the end, also when
     interrupted; resumed records keep the reports they had). ``symmetry_tol``
-    is that of :func:`~feeder_opt.make_part` for every part.
+    is that of :func:`~feeder_opt.make_part` for every part; ``cad_options``
+    (``chord_tol``, ``layer``, ``element``) go to :func:`~feeder_opt.read_part`
+    for every DXF and SVG part.
 
     Raises
     ------
@@ -229,6 +231,7 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
     if resume and out is None:
         raise ValueError("resume needs an output file")
     settings, exits, workers = _prepare(model, exits, workers, robust, uncertainty, cap, reports, symmetry_tol)
+    settings = replace(settings, read_options=tuple(sorted((cad_options or {}).items())))
     files = find_part_files(paths)
     jobs = make_jobs(files, exits, settings.reports is not None)
     keys = [(j.item, j.exit) for j in jobs]

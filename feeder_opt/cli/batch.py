@@ -18,7 +18,7 @@ from ..io.parts import SUPPORTED_SUFFIXES
 from ..mechanics.exits import EXIT_MODELS
 from . import EXIT_INVALID, EXIT_OK, exit_with, report_errors
 from .design import build_model, build_uncertainty, robust_options
-from .options import (angle_step_option, angles_option, compose, friction_option, max_fences_option,
+from .options import (angle_step_option, angles_option, cad_options, compose, friction_option, max_fences_option,
                       suffix_callback, symmetry_tol_option)
 
 __all__ = ["command", "DEFAULT_TIME_LIMIT", "EXIT_INTERRUPTED"]
@@ -98,11 +98,13 @@ def _sigterm_interrupts():
 @batch_options()
 @_model_options()
 @robust_options()
+@cad_options()
 @click.option("--checkpoint-seconds", "checkpoint_seconds", type=click.FloatRange(min=0), default=2.0,
               hidden=True, help="Rewrite --out at least this often (seconds).")
 @report_errors
 def command(paths, out, workers, resume, reports, friction, angles, angle_step, exit_model, max_fences,
-            symmetry_tol, time_limit, robust, friction_range, com_radius, prefer, cap, checkpoint_seconds):
+            symmetry_tol, time_limit, robust, friction_range, com_radius, prefer, cap, chord_tol, layer, element,
+            checkpoint_seconds):
     """Design every part file under PATH... (folders are searched recursively).
 
     One record per part and exit model, in path order: the design JSON plus
@@ -135,7 +137,8 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
         try:
             run = run_batch(paths, model, out=out, resume=resume, exits=exit_model, workers=workers,
                             robust=robust, uncertainty=unc, cap=cap, checkpoint_seconds=checkpoint_seconds,
-                            on_result=on_result, stream=sys.stdout, reports=reports, symmetry_tol=symmetry_tol)
+                            on_result=on_result, stream=sys.stdout, reports=reports, symmetry_tol=symmetry_tol,
+                            cad_options={"chord_tol": chord_tol, "layer": layer, "element": element})
         except KeyboardInterrupt:
             where = f"; the records so far are in {out}, continue with --resume" if out else ""
             click.echo(f"interrupted{where}", err=True)

@@ -15,6 +15,7 @@ from ..io.parts import read_part
 from ..search import FeederModel, shortest_feeder
 from ..search.design import other_exit_results
 from . import EXIT_NO_FEEDER, exit_with, report_errors
+from .layout import layout_options, write_design_layout
 from .options import AngleRange, cad_options, compose, design_options, json_option, report_option, symmetry_tol_option
 
 __all__ = ["command", "robust_options", "build_model", "build_uncertainty", "alternatives_line", "run_design"]
@@ -157,7 +158,8 @@ def run_design(part, model, *, robust=False, uncertainty=None, cap=50):
 @layout_options()
 @report_errors
 def command(part, friction, angles, angle_step, exit_model, max_fences, time_limit, symmetry_tol, chord_tol, layer,
-            element, robust, friction_range, com_radius, prefer, cap, json_out, report_out, belt_width, layout_out):
+            element, robust, friction_range, com_radius, prefer, cap, json_out, report_out, belt_width, clearance,
+            layout_out):
     """The shortest fence feeder for PART (MODEL.md), verified by simulation.
 
     Exit codes: 0 found, 1 invalid input, 2 usage error, 3 no feeder within
@@ -167,8 +169,11 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
     model = build_model(friction, angles, angle_step, exit_model, max_fences, time_limit)
     unc = build_uncertainty(friction_range, com_radius, prefer) if robust else None
     design, rres, n, capped = run_design(p, model, robust=robust, uncertainty=unc, cap=cap)
+    lay = None
+    if design.feasible and (belt_width is not None or layout_out is not None or clearance is not None):
+        lay = write_design_layout(design, layout_out, belt_width, clearance)
     if json_out is not None:
-        write_json_atomic(json_out, design_to_json(design, robust=rres))
+        write_json_atomic(json_out, design_to_json(design, robust=rres, layout=lay))
     if report_out is not None:
         from ..report import write_report  # matplotlib, jinja2 (and WeasyPrint) only when asked for
 

@@ -13,7 +13,7 @@ Examples
 --------
 >>> ring = arc_points((0.0, 0.0), 10.0, 0.0, 2 * math.pi, 0.01)
 >>> len(ring), bool(np.allclose(ring[0], ring[-1]))
-(72, True)
+(73, True)
 >>> sq = [Piece(np.array([[0, 0], [1, 0]], float), False, "A"), Piece(np.array([[1, 0], [1, 1]], float), False, "A"),
 ...       Piece(np.array([[0, 1], [1, 1]], float), False, "A"), Piece(np.array([[0, 1], [0, 0]], float), False, "A")]
 >>> found = assemble(sq, "sq.dxf", 1e-6, hint="--layer NAME", units="mm")
@@ -32,7 +32,7 @@ from shapely.geometry import Point, Polygon
 from ..errors import InvalidPartError
 
 __all__ = ["Piece", "Assembly", "arc_points", "curve_points", "chain", "assemble", "DEFAULT_CHORD_TOL",
-           "check_chord_tol"]
+           "check_chord_tol", "segments_for"]
 
 DEFAULT_CHORD_TOL = 0.01  # in the part's units
 _MAX_SEGMENTS = 20000  # per curve: a chord tolerance that asks for more is an input error
@@ -68,12 +68,21 @@ def check_chord_tol(value) -> float:
     return tol
 
 
-def _segments_for(radius: float, sweep: float, tol: float, label: str) -> int:
-    """Equal steps over ``sweep`` radians of a circle so that no chord is more than ``tol`` off the arc."""
+def segments_for(radius: float, sweep: float, tol: float, label: str = "<part>") -> int:
+    """Equal steps over ``sweep`` radians of a circle so that no chord is more than ``tol`` off the arc.
+
+    The step is a whole fraction ``2 pi / (24 k)`` of a turn, so a full circle,
+    or arcs of one circle that split it at quarter or sixth turns, give a
+    regular polygon whose symmetry divides 24 (a bore in a hex nut stays 6-fold).
+
+    >>> segments_for(10.0, 2 * math.pi, 0.01), segments_for(10.0, math.pi / 2, 0.01)
+    (72, 18)
+    """
     if radius <= tol:
         return max(1, math.ceil(abs(sweep) / (2 * math.pi / 3)))
-    step = 2.0 * math.acos(1.0 - tol / radius)
-    n = max(1, math.ceil(abs(sweep) / step - 1e-9))
+    full = math.ceil(math.pi / math.acos(1.0 - tol / radius) - 1e-9)
+    step = 2.0 * math.pi / (24 * math.ceil(full / 24))
+    n = max(1, math.ceil(abs(sweep) / step - 1e-6))
     if n > _MAX_SEGMENTS:
         raise InvalidPartError(f"{label}: chord tolerance {tol:g} needs {n} segments for an arc of radius "
                                f"{radius:g}; use a larger --chord-tol")
@@ -82,7 +91,7 @@ def _segments_for(radius: float, sweep: float, tol: float, label: str) -> int:
 
 def arc_points(center, radius: float, start: float, sweep: float, tol: float, label: str = "<part>") -> np.ndarray:
     """Points of a circular arc from angle ``start`` over ``sweep`` radians (signed), both ends included."""
-    n = _segments_for(radius, sweep, tol, label)
+    n = segments_for(radius, sweep, tol, label)
     t = start + sweep * np.arange(n + 1) / n
     return np.column_stack([center[0] + radius * np.cos(t), center[1] + radius * np.sin(t)])
 

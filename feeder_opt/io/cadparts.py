@@ -105,4 +105,10 @@ def read_kwargs(options) -> dict:
     """
     if not options:
         return {}
-    return {"chord_tol": options.get("chord_tol"), "layer": options.get("layer"), "element": options.get("element")}
+    out = {"chord_tol": options.get("chord_tol"), "layer": options.get("layer"), "element": options.get("element")}
+    for key, kinds in (("chord_tol", (int, float)), ("layer", str), ("element", str)):
+        v = out[key]
+        if v is not None and (not isinstance(v, kinds) or isinstance(v, bool)):
+            raise ModelFormatError(f"'read_options.{key}' must be {'a number' if key == 'chord_tol' else 'a string'} "
+                                   f"or null, got {type(v).__name__}")
+    return out

@@ -35,11 +35,13 @@ def _fence_json(i: int, fence, edges, part, mu: float) -> dict:
     }
 
 
-def design_to_json(design, *, robust=None) -> dict:
+def design_to_json(design, *, robust=None, layout=None) -> dict:
     """The design as CONTRACTS.md's design JSON (a plain dict).
 
     ``robust`` is an optional :class:`~feeder_opt.robust.RobustResult` whose
-    summary is added under ``"robust"``. ``"notes"`` (added to the contract)
+    summary is added under ``"robust"``. A feasible design also gets its belt
+    ``"layout"`` (:func:`~feeder_opt.layout.plan.layout_json` of ``layout``,
+    default: :func:`~feeder_opt.layout.belt.belt_layout` with the width it chooses). ``"notes"`` (added to the contract)
     lists :func:`~feeder_opt.analysis.part_notes`.
     """
     from .jsonout import part_json
@@ -70,6 +72,11 @@ def design_to_json(design, *, robust=None) -> dict:
         }
     else:
         out["reason"] = design.reason
+    if design.feasible:
+        from ..layout.belt import belt_layout
+        from ..layout.plan import layout_json
+
+        out["layout"] = layout_json(layout if layout is not None else belt_layout(design), part.units)
     if robust is not None:
         out["robust"] = robust.to_json()
     return out

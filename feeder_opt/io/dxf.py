@@ -29,10 +29,13 @@ DXF_UNITS = {1: "in", 2: "ft", 4: "mm", 5: "cm", 6: "m"}  # $INSUNITS codes the 
 def _load(label: str):
     import ezdxf
 
+    if not os.path.isfile(label):
+        raise ModelFormatError(f"{label}: cannot read the file (no such file)")
     try:
         return ezdxf.readfile(label)
-    except OSError as e:
-        raise ModelFormatError(f"{label}: cannot read the file ({e.strerror or e})") from None
+    except OSError as e:  # ezdxf also raises IOError for a file that is not DXF
+        why = e.strerror or " ".join(str(e).replace(f"'{label}' ", "").split())
+        raise ModelFormatError(f"{label}: not a readable DXF file ({why})") from None
     except ezdxf.DXFError as e:
         raise ModelFormatError(f"{label}: not a readable DXF file ({' '.join(str(e).split()) or type(e).__name__})") from None
     except (UnicodeDecodeError, ValueError) as e:

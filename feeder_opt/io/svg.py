@@ -20,7 +20,7 @@ import os
 import numpy as np
 
 from ..errors import ModelFormatError
-from .cad import Piece, curve_points
+from .cad import Piece, curve_points, segments_for
 
 __all__ = ["read_svg_pieces", "MM_PER_PX"]
 
@@ -54,9 +54,7 @@ def _segment_points(se, seg, tol_px: float, label: str) -> np.ndarray:
     if isinstance(seg, se.Line) or isinstance(seg, se.Close):
         return np.array([[seg.start.x, seg.start.y], [seg.end.x, seg.end.y]], dtype=float)
     if isinstance(seg, se.Arc):
-        r = max(abs(seg.rx), abs(seg.ry))
-        step = 2.0 * math.acos(max(-1.0, 1.0 - tol_px / r)) if r > tol_px else math.pi / 2
-        n = max(1, math.ceil(abs(seg.sweep) / step - 1e-9))
+        n = segments_for(max(abs(seg.rx), abs(seg.ry)), seg.sweep, tol_px, label)
         return np.asarray(seg.npoint(np.arange(n + 1) / n), dtype=float)
     return curve_points(lambda t: np.asarray(seg.npoint(t), dtype=float), 0.0, 1.0, tol_px, label, n=2)
 

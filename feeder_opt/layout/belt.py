@@ -45,7 +45,7 @@ Examples
 >>> belt_layout(shortest_feeder(rect, FeederModel()), width=50)
 Traceback (most recent call last):
 ...
-feeder_opt.errors.LayoutFitError: rect: fence 1 (+20 deg, left) does not fit a 50 mm belt: the smallest belt width that works is 138.4 mm
+feeder_opt.errors.LayoutFitError: rect: fence 1 (+70 deg, left) does not fit a 50 mm belt: the smallest belt width that works is 232.9 mm
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ Examples
 >>> d = shortest_feeder(make_part([[0, 0], [40, 0], [40, 20], [0, 20]], name="rect"), FeederModel(exit="belt"))
 >>> doc = layout_json(belt_layout(d))
 >>> doc["belt_width_chosen"], [f["side"] for f in doc["fences"]], doc["fences"][0]["tail"]["radius"]
-(True, ['left', 'right'], 44.72136)
+(True, ['left', 'right'], 44.72135955)
 """
 
 from __future__ import annotations

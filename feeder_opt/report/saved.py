@@ -23,6 +23,7 @@ from ..errors import ModelFormatError, VerificationError
 from ..geometry.polygon import check_symmetry_tol
 from ..io.design_json import DESIGN_SCHEMA
 from ..io.jsonin import json_type_name, read_json_file
+from ..io.cadparts import read_kwargs
 from ..io.parts import read_part
 from ..search import FeederModel, Fence, design_from_fences
 from ..search.design import FeederDesign
@@ -102,7 +103,8 @@ def _part(doc: _Doc):
         sym = check_symmetry_tol(doc.get(p, "symmetry_tol", "part.symmetry_tol", Real, optional=True))
     except ValueError as e:
         doc.fail(f"'part.symmetry_tol': {e}")
-    part = read_part(found, symmetry_tol=sym)
+    options = doc.get(p, "read_options", "part.read_options", dict, optional=True)
+    part = read_part(found, symmetry_tol=sym, **read_kwargs(options))
     com = doc.get(p, "com", "part.com", list, optional=True)
     n = doc.get(p, "n_vertices", "part.n_vertices", int, optional=True)
     scale = float(part.geometry.radius)
