@@ -143,7 +143,7 @@ def test_output_order_does_not_depend_on_workers(tmp_path):
     assert invoke(MODELS, "--exit", "belt", "--workers", 2, "--out", two).exit_code == 0
     assert normalized(jsonl(one)) == normalized(jsonl(two))
     sources = [r["part"]["source"] for r in jsonl(one)]
-    assert sources == sorted(sources) and len(sources) == len(list(MODELS.glob("*.json")))
+    assert sources == sorted(sources) and len(sources) == len(find_part_files([MODELS]))  # JSON, DXF and SVG
 
 
 def test_stdout_gets_jsonl_and_stderr_the_summary(tmp_path):

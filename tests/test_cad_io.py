@@ -290,3 +290,23 @@ def test_batch_over_mixed_folder(tmp_path):
     assert all(rec["status"] == "ok" for rec in records)
     fmt = {rec["part"]["name"]: rec["part"].get("read_options", {}).get("format") for rec in records}
     assert fmt == {"bracket": "dxf", "rectangle-2x1": None, "tri": "svg"}
+
+
+@pytest.mark.parametrize("cad, ref", [("l-bracket.svg", "l-bracket.json"), ("hex-nut.dxf", "hex-nut.json")])
+def test_bundled_cad_models_analyse_as_their_json_twins(cad, ref):
+    a = analysis_json(analyze_part(read_part(MODELS / cad), 0.3))
+    b = analysis_json(analyze_part(read_part(MODELS / ref), 0.3))
+    for key in ("symmetry", "part_symmetry", "n_vertices"):
+        assert a["part"][key] == b["part"][key], key
+    assert np.allclose(a["part"]["com"], b["part"]["com"], atol=1e-6)
+    for side in ("left", "right"):  # the hull may start at another vertex: compare the angle sets
+        assert np.allclose(a["part"]["stable_edges_deg"][side], b["part"]["stable_edges_deg"][side], atol=1e-6)
+        assert np.allclose(a["breakpoints_deg"][side], b["breakpoints_deg"][side], atol=1e-6)
+
+
+def test_bundled_cad_models_read():
+    slot = read_part(MODELS / "slot-with-bore.dxf")
+    assert len(slot.holes) == 1 and slot.com[0] > 20  # the off-centre bore moves the centre of mass
+    shaft = read_part(MODELS / "keyed-shaft.svg")
+    exact = math.pi * 100 - (100 * math.acos(0.8) - 8 * 6)  # a 20 mm disc less the segment cut by the flat
+    assert shaft.name == "keyed-shaft-d" and exact - 0.6 < _area(shaft) <= exact  # within the chord tolerance

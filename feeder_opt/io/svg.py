@@ -4,7 +4,8 @@ What counts (CONTRACTS.md "Part files"): path, polygon, polyline, rect,
 circle, ellipse (and line) elements with every nested transform applied; each
 subpath of a path is its own loop. Text and everything else is ignored. The
 document's width, height and viewBox give real units, which svgelements
-resolves to px (1/96 in); the part is returned in mm. SVG's y axis points
+resolves to px (1/96 in); the part is returned in mm, in the coordinates
+of the viewBox's user space (its origin is kept, as DXF keeps its coordinates). SVG's y axis points
 down: after all transforms the points are flipped, ``(x, y) -> (x, -y)``, so
 the part is as drawn. Arcs (circles, ellipses, path ``A`` segments) are cut
 into equal angle steps, so a circle is a regular polygon; Bezier curves are
@@ -98,6 +99,14 @@ def _title(se, svg) -> str:
     return ""
 
 
+def _origin_px(svg) -> np.ndarray:
+    """Where the viewBox's user-space origin would be in px: svgelements places the viewBox corner at 0."""
+    vb = svg.viewbox
+    if vb is None or not vb.width or not vb.height:
+        return np.zeros(2)
+    return np.array([vb.x * svg.width / vb.width, vb.y * svg.height / vb.height], dtype=float)
+
+
 def read_svg_pieces(path, tol_mm: float, element: str | None = None):
     """Read an SVG file: ``(pieces, units, note, title)`` in mm, y up, curves flattened within ``tol_mm``.
 
@@ -109,11 +118,11 @@ def read_svg_pieces(path, tol_mm: float, element: str | None = None):
     label = os.fspath(path)
     se, svg = _load(label)
     tol_px = tol_mm / MM_PER_PX
-    pieces = []
+    pieces, origin = [], _origin_px(svg)
     for shape, name in _shapes(se, svg, element, label):
         for pts, closed in _subpaths(se, shape, tol_px, label):
             if len(pts) >= 2 and np.isfinite(pts).all():
-                mm = pts * MM_PER_PX
+                mm = (pts + origin) * MM_PER_PX
                 mm[:, 1] = -mm[:, 1]
                 if closed and len(mm) > 1 and np.hypot(*(mm[-1] - mm[0])) <= 1e-12 * (1 + np.abs(mm).max()):
                     mm = mm[:-1]
