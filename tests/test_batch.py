@@ -428,7 +428,7 @@ def test_missing_path_and_empty_folder_are_usage_errors(tmp_path):
     assert result.exit_code == 2 and "does not exist" in result.stderr
     (tmp_path / "empty").mkdir()
     result = invoke(tmp_path / "empty")
-    assert result.exit_code == 2 and "no part files (.json) under" in result.stderr
+    assert result.exit_code == 2 and "no part files (.json, .dxf, .svg) under" in result.stderr
     assert not list(tmp_path.glob("*.jsonl"))
 
 

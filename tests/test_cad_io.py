@@ -310,3 +310,15 @@ def test_bundled_cad_models_read():
     shaft = read_part(MODELS / "keyed-shaft.svg")
     exact = math.pi * 100 - (100 * math.acos(0.8) - 8 * 6)  # a 20 mm disc less the segment cut by the flat
     assert shaft.name == "keyed-shaft-d" and exact - 0.6 < _area(shaft) <= exact  # within the chord tolerance
+
+
+def test_saved_read_options_are_checked(tmp_path):
+    path = _dxf_with(tmp_path, "two.dxf", BAD[1][1])
+    out = tmp_path / "d.json"
+    assert CliRunner().invoke(main, ["design", str(path), "--layer", "B", "--exit", "fence",
+                                     "--json", str(out)]).exit_code == 0
+    doc = json.loads(out.read_text())
+    doc["part"]["read_options"]["layer"] = 7
+    out.write_text(json.dumps(doc))
+    r = CliRunner().invoke(main, ["layout", str(out), "--out", str(tmp_path / "x.svg")])
+    assert r.exit_code == 1 and "'part.read_options.layer' must be a string or null, got int" in r.output

@@ -53,6 +53,8 @@ def _draw_fence(ax, f, a: float) -> None:
     (x0, y0), (x1, y1) = f.wall_end, f.free_end
     t = np.array(f.direction)
     ax.plot([x0, x1], [y0, y1], color=INK, lw=2.6, solid_capstyle="round", zorder=3)
+    if f.tail:  # the curved tail of a belt exit (feeder_opt.layout.belt)
+        ax.plot(*np.array(f.tail).T, color=INK, lw=2.6, solid_capstyle="round", zorder=3)
     if f.bound is not None and f.push_end > f.push_start:
         s, e = np.array(f.wall_end) + f.push_start * t, np.array(f.wall_end) + f.push_end * t
         ax.plot([s[0], e[0]], [s[1], e[1]], color=colour, lw=6.5, alpha=0.55, solid_capstyle="butt", zorder=2)

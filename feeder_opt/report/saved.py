@@ -104,7 +104,11 @@ def _part(doc: _Doc):
     except ValueError as e:
         doc.fail(f"'part.symmetry_tol': {e}")
     options = doc.get(p, "read_options", "part.read_options", dict, optional=True)
-    part = read_part(found, symmetry_tol=sym, **read_kwargs(options))
+    try:
+        how = read_kwargs(options)
+    except ModelFormatError as e:
+        doc.fail(f"part.{e}".replace("part.'", "'part."))
+    part = read_part(found, symmetry_tol=sym, **how)
     com = doc.get(p, "com", "part.com", list, optional=True)
     n = doc.get(p, "n_vertices", "part.n_vertices", int, optional=True)
     scale = float(part.geometry.radius)
