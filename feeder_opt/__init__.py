@@ -8,6 +8,7 @@ from .constants import Tolerances, tol
 from .errors import (
     FeederError,
     InvalidPartError,
+    LayoutFitError,
     ModelFormatError,
     NoFeederError,
     SearchLimitError,
@@ -32,6 +33,7 @@ __all__ = [
     "Fence",
     "FenceLength",
     "InvalidPartError",
+    "LayoutFitError",
     "ModelFormatError",
     "NoFeederError",
     "Part",
