@@ -61,6 +61,8 @@ def test_r12_lines_and_arc_chain(tmp_path):
     true_area = 20 * 10 + math.pi * 100 / 2
     assert true_area - 20 * math.pi * 0.01 <= _area(p) <= true_area
     assert np.allclose(np.ptp(p.vertices, axis=0), [20, 20], atol=1e-9)
+    r = CliRunner().invoke(main, ["analyze", str(tmp_path / "arch.dxf")])
+    assert r.exit_code == 0 and "DXF, mm, chord tolerance 0.01, layer 0; DXF $INSUNITS not set" in r.output
 
 
 def test_r12_polyline_with_bulges(tmp_path):

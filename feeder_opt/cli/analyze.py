@@ -35,6 +35,12 @@ def _part_table(a: PartAnalysis) -> Table:
     t.add_column("what", style="bold")
     t.add_column("value")
     t.add_row("source", p.source or "-")
+    if p.read_options:  # a DXF or SVG drawing: how it was read
+        o = dict(p.read_options)
+        what = "layer" if o["format"] == "dxf" else "element"
+        pick = f", {what} {o['found_in']}" if o.get("found_in") else ""
+        t.add_row("read as", f"{o['format'].upper()}, {p.units}, chord tolerance {o['chord_tol']:g}{pick}"
+                  + (f"; {p.description}" if p.description else ""))
     t.add_row("vertices", f"{len(p.vertices)} (hull {len(p.hull)}, holes {len(p.holes)})")
     hull = ", ".join(f"({x:.6g}, {y:.6g})" for x, y in p.hull[:_MAX_LISTED])
     if len(p.hull) > _MAX_LISTED:
