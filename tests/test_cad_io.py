@@ -324,3 +324,21 @@ def test_saved_read_options_are_checked(tmp_path):
     out.write_text(json.dumps(doc))
     r = CliRunner().invoke(main, ["layout", str(out), "--out", str(tmp_path / "x.svg")])
     assert r.exit_code == 1 and "'part.read_options.layer' must be a string or null, got int" in r.output
+
+
+def test_batch_resume_keeps_cad_records_read_the_same_way(tmp_path):
+    folder = tmp_path / "parts"
+    folder.mkdir()
+    doc = ezdxf.new("R2000")
+    doc.modelspace().add_circle((0, 0), 10, dxfattribs={"layer": "A"})
+    doc.modelspace().add_lwpolyline(L_BRACKET, close=True, dxfattribs={"layer": "B"})
+    doc.saveas(folder / "two.dxf")
+    out = tmp_path / "out.jsonl"
+    args = ["batch", str(folder), "--out", str(out), "--workers", "1", "--exit", "fence", "--layer", "B"]
+    assert CliRunner().invoke(main, args).exit_code == 0
+    r = CliRunner().invoke(main, args + ["--resume"])
+    assert r.exit_code == 0, r.output
+    r = CliRunner().invoke(main, args + ["--resume", "--chord-tol", "0.5"])
+    assert r.exit_code == 1 and "line 1 was read with chord_tol 0.01, not 0.5; run without --resume" in r.output
+    r = CliRunner().invoke(main, args[:-1] + ["A", "--resume"])
+    assert r.exit_code == 1 and "line 1 was read with layer B, not A" in r.output

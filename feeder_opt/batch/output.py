@@ -13,6 +13,7 @@ from collections import Counter
 from dataclasses import dataclass, field, replace
 
 from ..errors import ModelFormatError
+from ..io.cad import check_chord_tol
 from ..io.jsonout import write_text_atomic
 from ..mechanics.exits import EXIT_MODELS
 from ..search.model import FeederModel
@@ -82,7 +83,22 @@ def _format_of(path: str) -> str:
     return ext[1:]
 
 
-def _read_jsonl(path: str, text: str, model_of) -> dict:
+def _check_read(path: str, n: int, rec: dict, read_options: dict) -> None:
+    """A kept DXF/SVG record must have been read with the same chord tolerance, layer and element."""
+    got = rec["part"].get("read_options") if isinstance(rec.get("part"), dict) else None
+    if not isinstance(got, dict):
+        return  # a JSON part, or an error record of a file that could not be read
+    fmt = got.get("format")
+    want = {"chord_tol": check_chord_tol(read_options.get("chord_tol")),
+            "layer": read_options.get("layer") if fmt == "dxf" else None,
+            "element": read_options.get("element") if fmt == "svg" else None}
+    for key, mine in want.items():
+        if key in got and got[key] != mine:
+            raise ModelFormatError(f"{path}: line {n} was read with {key} {got[key]}, not {mine}; "
+                                   f"run without --resume to start afresh")
+
+
+def _read_jsonl(path: str, text: str, model_of, read_options: dict | None = None) -> dict:
     out = {}
     for n, line in enumerate(text.splitlines(), 1):
         if not line.strip():
@@ -98,6 +114,8 @@ def _read_jsonl(path: str, text: str, model_of) -> dict:
         want = model_of(key[1])  # error records of unreadable files have no symmetry_tol: nothing to compare
         sym = rec["part"].get("symmetry_tol", want.get("symmetry_tol"))
         _check_model(path, n, {**rec["model"], "symmetry_tol": sym}, want)
+        if read_options is not None:
+            _check_read(path, n, rec, read_options)
         out[key] = _Entry(key[0], key[1], rec["status"], rec.get("n_fences"), rec.get("seconds"), line + "\n",
                           _csv_row(rec))
     return out
@@ -126,7 +144,7 @@ def _check_model(path: str, n: int, got: dict, want: dict) -> None:
                                    f"run without --resume to start afresh")
 
 
-def _read_existing(path: str, fmt: str, model: FeederModel, symmetry_tol: float) -> dict:
+def _read_existing(path: str, fmt: str, model: FeederModel, symmetry_tol: float, read_options=None) -> dict:
     try:
         with open(path, encoding="utf-8", newline="") as fh:
             text = fh.read()
@@ -139,7 +157,9 @@ def _read_existing(path: str, fmt: str, model: FeederModel, symmetry_tol: float)
             return {"exit": None}
         return {**model.replace(exit=exit).to_json(), "symmetry_tol": symmetry_tol}
 
-    return (_read_jsonl if fmt == "jsonl" else _read_csv)(path, text, model_of)
+    if fmt == "jsonl":
+        return _read_jsonl(path, text, model_of, dict(read_options) if read_options is not None else None)
+    return _read_csv(path, text, model_of)
 
 
 # ----------------------------------------------------------------------------- the batch
@@ -235,7 +255,7 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
     files = find_part_files(paths)
     jobs = make_jobs(files, exits, settings.reports is not None)
     keys = [(j.item, j.exit) for j in jobs]
-    existing = _read_existing(out, fmt, settings.model, settings.symmetry_tol) if resume else {}
+    existing = _read_existing(out, fmt, settings.model, settings.symmetry_tol, settings.read_options) if resume else {}
     output = _Output(keys, out, fmt, existing, stream or sys.stdout, checkpoint_seconds)
     todo = [j for j, k in zip(jobs, keys) if k not in output.entries]
     run = BatchRun([], skipped=len(jobs) - len(todo), dropped=len(set(existing) - set(keys)),
