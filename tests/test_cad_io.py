@@ -235,6 +235,7 @@ def test_bad_dxf(tmp_path, name, build, kwargs, error, match):
 @pytest.mark.parametrize("name, text, match", [
     ("junk.dxf", "this is not a dxf\n", r"junk.dxf: not a readable DXF file"),
     ("junk.svg", "<svg><path d=", r"junk.svg: not a readable SVG file"),
+    ("cut.dxf", (MODELS / "hex-nut.dxf").read_text()[:3000], r"cut.dxf: not a readable DXF file"),
     ("empty.svg", '<svg xmlns="http://www.w3.org/2000/svg"><text>hi</text></svg>', r"empty.svg: no closed outline"),
     ("open.svg", '<svg xmlns="http://www.w3.org/2000/svg"><path d="M0 0 L10 0 L10 10 L0 10"/></svg>',
      r"open.svg: the outline is open: a gap of 2.646 mm"),
@@ -342,3 +343,13 @@ def test_batch_resume_keeps_cad_records_read_the_same_way(tmp_path):
     assert r.exit_code == 1 and "line 1 was read with chord_tol 0.01, not 0.5; run without --resume" in r.output
     r = CliRunner().invoke(main, args[:-1] + ["A", "--resume"])
     assert r.exit_code == 1 and "line 1 was read with layer B, not A" in r.output
+
+
+def test_self_inserting_block_is_an_error_not_a_hang(tmp_path):
+    doc = ezdxf.new("R2010")
+    blk = doc.blocks.new("SELF")
+    blk.add_blockref("SELF", (1, 0))
+    blk.add_circle((0, 0), 1)
+    doc.modelspace().add_blockref("SELF", (0, 0))
+    with pytest.raises(ModelFormatError, match=r"self.dxf: blocks nested more than 32 deep"):
+        read_part(_save(doc, tmp_path / "self.dxf"))

@@ -38,7 +38,7 @@ def _load(label: str):
         raise ModelFormatError(f"{label}: not a readable DXF file ({why})") from None
     except ezdxf.DXFError as e:
         raise ModelFormatError(f"{label}: not a readable DXF file ({' '.join(str(e).split()) or type(e).__name__})") from None
-    except (UnicodeDecodeError, ValueError) as e:
+    except (StopIteration, EOFError, UnicodeDecodeError, ValueError, KeyError, IndexError, TypeError) as e:  # damaged files
         raise ModelFormatError(f"{label}: not a readable DXF file ({type(e).__name__})") from None
 
 

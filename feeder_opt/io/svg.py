@@ -15,8 +15,8 @@ document names the part.
 
 from __future__ import annotations
 
-import math
 import os
+from xml.etree.ElementTree import ParseError
 
 import numpy as np
 
@@ -45,7 +45,7 @@ def _load(label: str):
         return se, _parse(se, label)
     except OSError as e:
         raise ModelFormatError(f"{label}: cannot read the file ({e.strerror or e})") from None
-    except Exception as e:  # noqa: BLE001 -- svgelements raises ParseError, ValueError, ... on bad XML
+    except (ParseError, ValueError, TypeError, KeyError, IndexError, AttributeError) as e:  # what svgelements raises
         raise ModelFormatError(f"{label}: not a readable SVG file ({type(e).__name__}: "
                                f"{' '.join(str(e).split())[:80]})") from None
 
