@@ -20,7 +20,7 @@ from .plan import FENCE_THICKNESS, angle_label, fence_outline, part_poses, place
 
 __all__ = ["layout_dxf_bytes", "LAYERS", "INSUNITS"]
 
-LAYERS = {"BELT": 8, "FENCES": 1, "TAILS": 3, "PARTS": 5, "DIMENSIONS": 2, "TITLE": 7}  # name: ACI colour
+LAYERS = {"BELT": 8, "FENCES": 1, "TAILS": 3, "PARTS": 5, "DIMENSIONS": 6, "TITLE": 7}  # name: ACI colour
 INSUNITS = {"in": 1, "ft": 2, "mm": 4, "cm": 5, "m": 6}
 
 
