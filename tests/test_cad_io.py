@@ -353,3 +353,18 @@ def test_self_inserting_block_is_an_error_not_a_hang(tmp_path):
     doc.modelspace().add_blockref("SELF", (0, 0))
     with pytest.raises(ModelFormatError, match=r"self.dxf: blocks nested more than 32 deep"):
         read_part(_save(doc, tmp_path / "self.dxf"))
+
+
+def _line(x0, y0, x1, y1, layer="0"):
+    return f"0\nLINE\n8\n{layer}\n10\n{x0}\n20\n{y0}\n30\n0.0\n11\n{x1}\n21\n{y1}\n31\n0.0\n"
+
+
+def test_hand_written_minimal_r12_dxf(tmp_path):
+    """A DXF typed by hand: only an ENTITIES section with three LINEs (the MODEL.md triangle, scaled by 10)."""
+    body = _line(0, 0, 40, 0) + _line(40, 0, 10, 20) + _line(0, 0, 10, 20)
+    path = tmp_path / "triangle.dxf"
+    path.write_text(f"0\nSECTION\n2\nENTITIES\n{body}0\nENDSEC\n0\nEOF\n")
+    p = read_part(path)
+    assert _same_ring(p.vertices, [(0, 0), (40, 0), (10, 20)])
+    ref = read_part(MODELS / "triangle.json")
+    assert np.allclose(p.com, ref.com) and p.symmetry == ref.symmetry == 1
