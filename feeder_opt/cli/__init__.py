@@ -65,7 +65,7 @@ def report_errors(callback):
 def main() -> None:
     """Design the shortest sensorless fence parts feeder for a polygonal part.
 
-    Parts are JSON files (see models/README.md). Angles are degrees; human
+    Parts are JSON, DXF or SVG files (see models/README.md). Angles are degrees; human
     output goes to stdout, JSON to --json FILE (or - for stdout), logs to stderr.
     """
 
