@@ -206,10 +206,11 @@ def test_curved_tails_are_drawn_under_belt_only(monkeypatch, exit_model, tails):
     figs = _capture(monkeypatch, ff)
     ff.belt_figure(design)
     lay = belt_layout(design)
-    want = [ff.tail_points(f.free_end, f.direction, ff.TAIL_RADII * lay.radius) for f in lay.fences]
+    want = [np.array(f.tail) for f in lay.fences if f.tail]
     lines = [np.column_stack(ln.get_data()) for ax in figs[0].axes for ln in ax.lines]
     found = sum(any(ln.shape == w.shape and np.allclose(ln, w) for ln in lines) for w in want)
-    assert found == (len(lay.fences) if tails else 0)
+    assert len(want) == (len(lay.fences) if tails else 0)
+    assert found == len(want)
     for w in want:  # a tail leaves the fence tangentially and ends parallel to the belt (docs/model.md section 3)
         assert np.allclose(w[-1] - w[-2], [0, -np.hypot(*(w[-1] - w[-2]))], atol=1e-2 * lay.radius)
 

@@ -10,9 +10,10 @@ import os
 import sys
 import time
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ..errors import ModelFormatError
+from ..io.cad import check_chord_tol
 from ..io.jsonout import write_text_atomic
 from ..mechanics.exits import EXIT_MODELS
 from ..search.model import FeederModel
@@ -84,7 +85,22 @@ def _format_of(path: str) -> str:
     return ext[1:]
 
 
-def _read_jsonl(path: str, text: str, model_of) -> dict:
+def _check_read(path: str, n: int, rec: dict, read_options: dict) -> None:
+    """A kept DXF/SVG record must have been read with the same chord tolerance, layer and element."""
+    got = rec["part"].get("read_options") if isinstance(rec.get("part"), dict) else None
+    if not isinstance(got, dict):
+        return  # a JSON part, or an error record of a file that could not be read
+    fmt = got.get("format")
+    want = {"chord_tol": check_chord_tol(read_options.get("chord_tol")),
+            "layer": read_options.get("layer") if fmt == "dxf" else None,
+            "element": read_options.get("element") if fmt == "svg" else None}
+    for key, mine in want.items():
+        if key in got and got[key] != mine:
+            raise ModelFormatError(f"{path}: line {n} was read with {key} {got[key]}, not {mine}; "
+                                   f"run without --resume to start afresh")
+
+
+def _read_jsonl(path: str, text: str, model_of, read_options: dict | None = None) -> dict:
     out = {}
     for n, line in enumerate(text.splitlines(), 1):
         if not line.strip():
@@ -100,6 +116,8 @@ def _read_jsonl(path: str, text: str, model_of) -> dict:
         want = model_of(key[1])  # error records of unreadable files have no symmetry_tol: nothing to compare
         sym = rec["part"].get("symmetry_tol", want.get("symmetry_tol"))
         _check_model(path, n, {**rec["model"], "symmetry_tol": sym}, want)
+        if read_options is not None:
+            _check_read(path, n, rec, read_options)
         out[key] = _Entry(key[0], key[1], rec["status"], rec.get("n_fences"), rec.get("seconds"), line + "\n",
                           _csv_row(rec))
     return out
@@ -133,7 +151,7 @@ def _check_model(path: str, n: int, got: dict, want: dict) -> None:
                                    f"run without --resume to start afresh")
 
 
-def _read_existing(path: str, fmt: str, model: FeederModel, symmetry_tol: float) -> dict:
+def _read_existing(path: str, fmt: str, model: FeederModel, symmetry_tol: float, read_options=None) -> dict:
     try:
         with open(path, encoding="utf-8", newline="") as fh:
             text = fh.read()
@@ -146,7 +164,9 @@ def _read_existing(path: str, fmt: str, model: FeederModel, symmetry_tol: float)
             return {"exit": None}
         return {**model.replace(exit=exit).to_json(), "symmetry_tol": symmetry_tol}
 
-    return (_read_jsonl if fmt == "jsonl" else _read_csv)(path, text, model_of)
+    if fmt == "jsonl":
+        return _read_jsonl(path, text, model_of, dict(read_options) if read_options is not None else None)
+    return _read_csv(path, text, model_of)
 
 
 # ----------------------------------------------------------------------------- the batch
@@ -207,7 +227,7 @@ class _Output:
 def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None, resume: bool = False,
               exits=None, workers: int | None = None, robust: bool = False, uncertainty=None, cap: int = 50,
               checkpoint_seconds: float = 2.0, on_result=None, stream=None, reports=None,
-              symmetry_tol: float | None = None) -> BatchRun:
+              symmetry_tol: float | None = None, cad_options: dict | None = None) -> BatchRun:
     """Design every part file under ``paths`` and write one record per (part, exit model).
 
     ``out`` ends in ``.jsonl`` or ``.csv``; without it, JSON lines go to ``stream``
@@ -221,7 +241,9 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
     designed part also gets an HTML report there, and ``index.html`` in it lists
     every record with a link to its report (written at the end, also when
     interrupted; resumed records keep the reports they had). ``symmetry_tol``
-    is that of :func:`~feeder_opt.make_part` for every part.
+    is that of :func:`~feeder_opt.make_part` for every part; ``cad_options``
+    (``chord_tol``, ``layer``, ``element``) go to :func:`~feeder_opt.read_part`
+    for every DXF and SVG part.
 
     Raises
     ------
@@ -236,10 +258,11 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
     if resume and out is None:
         raise ValueError("resume needs an output file")
     settings, exits, workers = _prepare(model, exits, workers, robust, uncertainty, cap, reports, symmetry_tol)
+    settings = replace(settings, read_options=tuple(sorted((cad_options or {}).items())))
     files = find_part_files(paths)
     jobs = make_jobs(files, exits, settings.reports is not None)
     keys = [(j.item, j.exit) for j in jobs]
-    existing = _read_existing(out, fmt, settings.model, settings.symmetry_tol) if resume else {}
+    existing = _read_existing(out, fmt, settings.model, settings.symmetry_tol, settings.read_options) if resume else {}
     output = _Output(keys, out, fmt, existing, stream or sys.stdout, checkpoint_seconds)
     todo = [j for j, k in zip(jobs, keys) if k not in output.entries]
     run = BatchRun([], skipped=len(jobs) - len(todo), dropped=len(set(existing) - set(keys)),

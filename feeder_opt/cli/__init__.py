@@ -32,7 +32,7 @@ EXIT_NO_FEEDER = 3
 
 CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"]}
 
-_COMMANDS = ("analyze", "design", "batch", "report")
+_COMMANDS = ("analyze", "design", "batch", "report", "layout")
 
 
 def fail(error: BaseException | str, code: int = EXIT_INVALID) -> NoReturn:
@@ -65,10 +65,10 @@ def report_errors(callback):
 def main() -> None:
     """Design the shortest sensorless fence parts feeder for a polygonal part.
 
-    Parts are JSON files (see models/README.md); the model (frames, push
-    functions, exit models, fence length) is docs/model.md. Angles are degrees;
-    human output goes to stdout, JSON to --json FILE (or - for stdout), logs to
-    stderr.
+    Parts are JSON, DXF or SVG files (see models/README.md); the model (frames,
+    push functions, exit models, fence length) is docs/model.md. Angles are
+    degrees; human output goes to stdout, JSON to --json FILE (or - for
+    stdout), logs to stderr.
     """
 
 

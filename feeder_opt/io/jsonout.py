@@ -97,6 +97,7 @@ def part_shape_json(part: Part) -> dict:
         "description": part.description,
         "vertices": [[float(x) + 0.0, float(y) + 0.0] for x, y in part.vertices],
         "holes": [[[float(x) + 0.0, float(y) + 0.0] for x, y in h] for h in part.holes],
+        **({"read_options": dict(part.read_options)} if part.read_options else {}),
     }
 
 

@@ -13,7 +13,7 @@ from ..geometry.angles import rad, wrap180, wrap360
 from .canvas import FINAL, INK, LEFT, MUTED, RIGHT, ReportFigure, draw_part, finish, new_figure, style
 from .layout import MARGIN_DEG, belt_layout, placed_outline
 
-__all__ = ["belt_figure", "maps_figure", "tail_points", "MAP_BINS", "TAIL_RADII"]
+__all__ = ["belt_figure", "maps_figure", "MAP_BINS"]
 
 MAP_BINS = 360  # 1-degree bins for the drawn maps
 BELT_FACE = "#F3F4F6"
@@ -50,35 +50,13 @@ def _draw_belt(ax, lay, units: str, scale: float) -> None:
     ax.text(bar + 0.06 / scale, yb, f"{bar:g} {units}", ha="left", va="center", fontsize=9)
 
 
-TAIL_RADII = 1.0  # a curved tail's radius, in part radii
-
-
-def tail_points(free_end, direction, radius: float, n: int = 25) -> np.ndarray:
-    """A curved tail: the arc from the fence's free end, tangent to the fence, turning until parallel to the belt.
-
-    Heading changes linearly with arc length from the fence's direction to
-    straight downstream ``(0, -1)``, so the points lie on a circle of ``radius``.
-
-    >>> pts = tail_points((0.0, 0.0), (math.cos(rad(-30.0)), math.sin(rad(-30.0))), 1.0)
-    >>> bool(np.allclose(pts[-1] - pts[-2], [0, -np.hypot(*(pts[-1] - pts[-2]))], atol=1e-2))
-    True
-    """
-    h0 = math.atan2(direction[1], direction[0])
-    h1 = -0.5 * math.pi
-    hs = np.linspace(h0, h1, n)
-    ds = radius * abs(h1 - h0) / (n - 1)
-    steps = np.column_stack([np.cos(hs[:-1] + 0.5 * np.diff(hs)), np.sin(hs[:-1] + 0.5 * np.diff(hs))]) * ds
-    return np.vstack([np.asarray(free_end, dtype=float), np.asarray(free_end, dtype=float) + np.cumsum(steps, axis=0)])
-
-
 def _draw_fence(ax, f, a: float, tail: bool = False) -> None:
     colour = LEFT if f.side == "left" else RIGHT
     (x0, y0), (x1, y1) = f.wall_end, f.free_end
     t = np.array(f.direction)
     ax.plot([x0, x1], [y0, y1], color=INK, lw=2.6, solid_capstyle="round", zorder=3)
-    if tail:  # --exit belt: the curved tail turns the part out parallel to the belt
-        pts = tail_points(f.free_end, f.direction, TAIL_RADII * a)
-        ax.plot(pts[:, 0], pts[:, 1], color=INK, lw=2.6, solid_capstyle="round", zorder=3)
+    if f.tail:  # the curved tail of a belt exit (feeder_opt.layout.belt)
+        ax.plot(*np.array(f.tail).T, color=INK, lw=2.6, solid_capstyle="round", zorder=3)
     if f.bound is not None and f.push_end > f.push_start:
         s, e = np.array(f.wall_end) + f.push_start * t, np.array(f.wall_end) + f.push_end * t
         ax.plot([s[0], e[0]], [s[1], e[1]], color=colour, lw=6.5, alpha=0.55, solid_capstyle="butt", zorder=2)
@@ -129,9 +107,8 @@ def _draw_final(ax, design, lay, *, lw: float = 1.2, detail: bool = False) -> No
     t = np.array(last.direction)
     ends = np.array(last.wall_end) + np.outer([last.length - 4.0 * a, last.length], t)
     ax.plot(ends[:, 0], ends[:, 1], color=INK, lw=2.6, solid_capstyle="round", zorder=3)
-    if design.model.exit == "belt":
-        pts = tail_points(last.free_end, last.direction, TAIL_RADII * a)
-        ax.plot(pts[:, 0], pts[:, 1], color=INK, lw=2.6, solid_capstyle="round", zorder=3)
+    if last.tail:  # the curved tail of a belt exit, from the one layout (feeder_opt.layout.belt)
+        ax.plot(*np.array(last.tail).T, color=INK, lw=2.6, solid_capstyle="round", zorder=3)
     d = 0.55 * a
     ax.annotate("", xy=(c[0] + d * math.cos(rad(th)), c[1] + d * math.sin(rad(th))), xytext=c, zorder=7,
                 arrowprops=dict(arrowstyle="-|>", color=FINAL, lw=0.9, shrinkA=0, shrinkB=0))

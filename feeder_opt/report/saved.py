@@ -24,6 +24,7 @@ from ..errors import ModelFormatError, VerificationError
 from ..geometry.polygon import check_symmetry_tol
 from ..io.design_json import DESIGN_SCHEMA
 from ..io.jsonin import json_type_name, read_json_file
+from ..io.cadparts import read_kwargs
 from ..io.parts import read_part
 from ..search import FeederModel, Fence, design_from_fences
 from ..search.design import FeederDesign
@@ -123,6 +124,11 @@ def _part(doc: _Doc):
         sym = check_symmetry_tol(doc.get(p, "symmetry_tol", "part.symmetry_tol", Real, optional=True))
     except ValueError as e:
         doc.fail(f"'part.symmetry_tol': {e}")
+    options = doc.get(p, "read_options", "part.read_options", dict, optional=True)
+    try:
+        how = read_kwargs(options)
+    except ModelFormatError as e:
+        doc.fail(f"part.{e}".replace("part.'", "'part."))
     found = _part_file(doc, p)
     source = p.get("source")
     if found is None:
@@ -132,7 +138,7 @@ def _part(doc: _Doc):
                      if source is None else f"part file '{source}' (part.source) not found")
         missing = "it has no part file" if source is None else f"the part file '{source}' was not found"
         return part, f"the part rebuilt from the outline saved in the JSON ({missing})"
-    part = read_part(found, symmetry_tol=sym)
+    part = read_part(found, symmetry_tol=sym, **how)
     com = doc.get(p, "com", "part.com", list, optional=True)
     n = doc.get(p, "n_vertices", "part.n_vertices", int, optional=True)
     scale = float(part.geometry.radius)
