@@ -165,6 +165,10 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
     model = build_model(friction, angles, angle_step, exit_model, max_fences, time_limit)
     unc = build_uncertainty(friction_range, com_radius, prefer) if robust else None
     design, rres, n, capped = run_design(p, model, robust=robust, uncertainty=unc, cap=cap)
+    if not design.feasible:
+        from ..nofeeder import with_alternatives
+
+        design = with_alternatives(design)
     if json_out is not None:
         write_json_atomic(json_out, design_to_json(design, robust=rres))
     if report_out is not None:
@@ -175,12 +179,13 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
     console = Console(file=sys.stdout if json_out != "-" else sys.stderr, highlight=False,
                       width=None if sys.stdout.isatty() else 120)
     if not design.feasible:
-        msg = alternatives_line(p, model)
-        if not design.reason.startswith("no feeder with"):
-            msg += f" ({design.reason})"
+        from ..nofeeder import no_feeder_lines
+
+        msg = f"no {EXIT_NAMES[model.exit]} feeder within {model.max_fences} fences"
         for note in part_notes(p):
             msg += f"; note: {note}"
-        click.echo(f"{p.label}: {msg}", err=json_out == "-")
+        for line in [f"{p.label}: {msg}"] + no_feeder_lines(design):
+            click.echo(line, err=json_out == "-")
         exit_with(EXIT_NO_FEEDER)
     if json_out != "-":
         render_design(design, console, rres, n, capped)

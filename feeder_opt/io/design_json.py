@@ -1,7 +1,9 @@
 """The design JSON of CONTRACTS.md (``"schema": "feeder-opt.design/1"``).
 
 Fields are only ever added, never renamed. Beyond the contract a design also
-carries ``reason`` (why there is no feeder), per-fence ``edges`` (the hull
+carries ``reason`` (why there is no feeder, in words), ``why`` (the same,
+machine-readable, :func:`feeder_opt.nofeeder.why_no_feeder`), ``alternatives``
+(what would work, :func:`feeder_opt.nofeeder.what_would_work`), per-fence ``edges`` (the hull
 edges still possible after that fence) and ``poses`` (how many poses a robot
 can tell apart when the part is less symmetric than its hull).
 """
@@ -70,6 +72,14 @@ def design_to_json(design, *, robust=None) -> dict:
         }
     else:
         out["reason"] = design.reason
+        out["why"] = design.why
+    if design.alternatives:
+        from ..nofeeder import alternative_json
+
+        out["alternatives"] = [alternative_json(a) for a in design.alternatives]
+    if not design.certified:
+        out["certified"] = False
+        out["unclean_exits"] = [{"fence": i, "hull_edges": list(e)} for i, e in design.unclean_exits]
     if robust is not None:
         out["robust"] = robust.to_json()
     return out

@@ -57,7 +57,15 @@ def _plural(n: int, word: str) -> str:
 
 def alternatives(part, model) -> list[dict]:
     """What the other exit models give for ``part`` under ``model`` (MODEL.md section 8's trade-off)."""
-    return [{"exit": ex, "name": EXIT_INFO[ex][0], "result": result} for ex, result in other_exit_results(part, model)]
+    return [{"exit": ex, "name": EXIT_INFO[ex][0], "result": result, "option": f"--exit {ex}", "certified": True}
+            for ex, result in other_exit_results(part, model)]
+
+
+def _alternatives_of(design) -> list[dict]:
+    """What would work for an infeasible design (:func:`feeder_opt.nofeeder.what_would_work`)."""
+    from ..nofeeder import alternative_summary, with_alternatives
+
+    return [alternative_summary(a) for a in with_alternatives(design).alternatives]
 
 
 def _part_info(design, pfs) -> dict:
@@ -189,7 +197,7 @@ def report_context(design, robust=None, *, figures=(), origin: str | None = None
         "feasible": feasible,
         "fences": _fence_rows(design, robust, pfs) if feasible else [],
         "final": _final_info(design) if feasible else None,
-        "alternatives": [] if feasible else alternatives(design.part, model),
+        "alternatives": [] if feasible else _alternatives_of(design),
         "exit_name": EXIT_INFO[model.exit][0],
         "robust": _robust_info(robust),
         "robust_columns": bool(robust is not None and robust.tolerances_deg),

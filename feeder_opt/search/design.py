@@ -67,6 +67,15 @@ class FeederDesign:
         Why there is no feeder (empty when feasible).
     search : Search or None
         The explored states, for :meth:`search_graph`.
+    why : dict or None
+        When infeasible: the machine-readable reason (:func:`feeder_opt.nofeeder.why_no_feeder`).
+    certified : bool
+        False for a design found with the clean-exit rule dropped
+        (:func:`feeder_opt.nofeeder.uncertified_feeder`): not proven under MODEL.md.
+    unclean_exits : tuple of (int, tuple of int)
+        For an uncertified design: (fence number, hull edges that may exit it uncleanly).
+    alternatives : tuple
+        When infeasible and asked for: what would work (:func:`feeder_opt.nofeeder.what_would_work`).
     """
 
     part: Part
@@ -84,6 +93,10 @@ class FeederDesign:
     seconds: float = 0.0
     reason: str = ""
     search: object = field(default=None, repr=False)
+    why: dict | None = None
+    certified: bool = True
+    unclean_exits: tuple = ()
+    alternatives: tuple = ()
 
     @property
     def n_fences(self) -> int | None:
@@ -117,8 +130,12 @@ def _reason(T: Transitions, model: FeederModel) -> str:
     return f"no feeder with {model.max_fences} or fewer fences"
 
 
-def design_from_fences(part: Part, model: FeederModel, fences, **stats) -> FeederDesign:
+def design_from_fences(part: Part, model: FeederModel, fences, *, assume_clean: bool = False,
+                       **stats) -> FeederDesign:
     """Verify a fence sequence densely and describe it as a :class:`FeederDesign`.
+
+    ``assume_clean`` verifies under the uncertified model (every ``band`` exit
+    treated as clean, see :func:`~feeder_opt.search.verify.verify_design`).
 
     Raises
     ------
@@ -126,10 +143,10 @@ def design_from_fences(part: Part, model: FeederModel, fences, **stats) -> Feede
         If the fences do not leave one edge (this is a bug when the search found them).
     """
     fences = [float(g) for g in fences]
-    verify_design(part, model.friction, model.exit, fences)
+    verify_design(part, model.friction, model.exit, fences, assume_clean=assume_clean)
     from ..mechanics.push import push_function
 
-    sets = edge_sets(part, model.friction, model.exit, fences)
+    sets = edge_sets(part, model.friction, model.exit, fences, assume_clean=assume_clean)
     pfs = {s: push_function(part, s, model.friction) for s in (1, -1)}
     hull_sets = []
     for g, s in zip(fences, sets):
@@ -170,8 +187,11 @@ def shortest_feeder(part: Part, model: FeederModel | None = None) -> FeederDesig
     T, S = _run(part, model, collect_all=False)
     stats = dict(states=len(S.gi), expanded=S.expanded, search=S)
     if not S.goals:
-        return FeederDesign(part=part, model=model, feasible=False, reason=_reason(T, model),
-                            seconds=S.seconds, **stats)
+        from ..nofeeder import why_no_feeder, why_text
+
+        why = why_no_feeder(T, S)
+        return FeederDesign(part=part, model=model, feasible=False, reason=why_text(why) or _reason(T, model),
+                            seconds=S.seconds, why=why, **stats)
     fences = [float(T.angles[S.gi[n]]) for n in S.path(S.goals[0])]
     d = design_from_fences(part, model, fences, **stats)
     object.__setattr__(d, "seconds", S.seconds)

@@ -39,11 +39,12 @@ def _check_sequence(fences, mu: float) -> None:
             raise ValueError(f"fence angle {g:g} is not usable (0 < |gamma| < 90, no jam at mu={mu:g})")
 
 
-def edge_sets(part: Part, mu: float, exit: str, fences) -> list[list[int]]:
+def edge_sets(part: Part, mu: float, exit: str, fences, *, assume_clean: bool = False) -> list[list[int]]:
     """``S_1 .. S_k`` as sorted basin indices of each fence's side.
 
     An unclean ``band`` exit (MODEL.md section 3) sends the part anywhere:
-    the next set is every stable edge of the next side.
+    the next set is every stable edge of the next side (``assume_clean``: it
+    leaves in its band as a clean exit does, the uncertified model).
     """
     fences = [float(g) for g in fences]
     _check_sequence(fences, mu)
@@ -55,7 +56,7 @@ def edge_sets(part: Part, mu: float, exit: str, fences) -> list[list[int]]:
         pf_next = pfs[1 if g_next > 0 else -1]
         if not current or pf_next.tumbles:
             current = []
-        elif exit == "band" and not clean_exit(part, pf, g)[current].all():
+        elif exit == "band" and not assume_clean and not clean_exit(part, pf, g)[current].all():
             current = list(range(pf_next.n_stable))
         else:
             eta = pf.eta_lifted(np.array(current))
@@ -86,7 +87,8 @@ def _sample_arc(pf_next, lo: float, hi: float, n: int) -> np.ndarray:
 
 
 def verify_design(part: Part, mu: float, exit: str, fences, *, n_samples: int = 7200,
-                  band_samples: int = 64, period: float | None = None, period_tol: float = 1e-6) -> set[int]:
+                  band_samples: int = 64, period: float | None = None, period_tol: float = 1e-6,
+                  assume_clean: bool = False) -> set[int]:
     """Push a dense set of orientations through ``fences``; return the final classes.
 
     ``period`` compares final edges by their normals modulo that angle instead
@@ -94,6 +96,8 @@ def verify_design(part: Part, mu: float, exit: str, fences, *, n_samples: int = 
     its symmetric hull's centre); normals within ``period_tol`` degrees count as
     one (a hull found symmetric with a loose ``symmetry_tol`` is symmetric only
     to within its :func:`~feeder_opt.geometry.polygon.normal_asymmetry_deg`).
+    ``assume_clean`` treats every ``band`` exit as clean (the uncertified
+    model of :func:`feeder_opt.nofeeder.uncertified_feeder`).
 
     Raises
     ------
@@ -117,7 +121,7 @@ def verify_design(part: Part, mu: float, exit: str, fences, *, n_samples: int = 
         clean = clean_exit(part, pf, g)
         samples = []
         for e in sorted(current):
-            if exit == "band" and not clean[e]:
+            if exit == "band" and not clean[e] and not assume_clean:
                 samples.append(_sample_arc(pf_next, pf_next.bp[0], pf_next.bp[0] + 360.0, n_samples))
                 continue
             a, b = next_contact_arc(pf.eta_lifted(e), g, g_next, exit)
