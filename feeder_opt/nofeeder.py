@@ -338,7 +338,7 @@ def alternative_json(a: Alternative) -> dict:
     return out
 
 
-_EXIT_PHRASE = {"band": "straight fences", "belt": "curved tails", "fence": "idealised fences"}
+_EXIT_PHRASE = {"band": "straight fences", "belt": "curved tails", "fence": "idealised"}
 
 
 def _fences_phrase(d) -> str:

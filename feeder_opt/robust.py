@@ -67,6 +67,13 @@ class Uncertainty:
         Weight of the QP preference per squared degree.
     target : tuple of float or None
         Preferred magnitudes for ``"near"`` (default: the design's own angles).
+    max_angle : float or None
+        The steepest ``|gamma|`` a fence may reach with its error (what can be
+        built); every fence with its error then also stays at or above the
+        model's ``angle_min``. None: errors are bounded only by physics (no jam,
+        below 90 degrees). The command line and
+        :func:`feeder_opt.robust_search.robust_feeder` default it to the
+        model's ``angle_max``.
     """
 
     friction_range: tuple | None = None
@@ -74,6 +81,7 @@ class Uncertainty:
     preference: str = "margin"
     weight: float = 0.01
     target: tuple | None = None
+    max_angle: float | None = None
 
     def __post_init__(self):
         if self.friction_range is not None:
@@ -84,6 +92,8 @@ class Uncertainty:
             raise ValueError(f"com radius must be >= 0, got {self.com_radius!r}")
         if not (math.isfinite(self.weight) and self.weight > 0):
             raise ValueError(f"preference weight must be a finite number > 0, got {self.weight!r}")
+        if self.max_angle is not None and not (0 < self.max_angle < 90):
+            raise ValueError(f"max angle must satisfy 0 < max_angle < 90, got {self.max_angle!r}")
         if self.preference not in ("margin", "near", "steep"):
             raise ValueError(f"'{self.preference}' is not a valid preference, must be one of margin, near, steep")
 
@@ -139,10 +149,11 @@ class RobustResult:
     solver_stats: dict = field(default_factory=dict)
     uncertainty: Uncertainty = field(default_factory=Uncertainty)
     grid_angles: tuple = ()
+    requirement: dict = field(default_factory=dict)  # robust search: feeder_opt.robust_search
 
     def to_json(self) -> dict:
         u = self.uncertainty
-        return {
+        return {**self.requirement, "max_angle_deg": u.max_angle,
             "status": self.status, "margin_deg": self.margin_deg, "grid_margin_deg": self.grid_margin_deg,
             "tolerances_deg": list(self.tolerances_deg), "message": self.message, "solver": self.solver,
             "solver_stats": self.solver_stats, "friction_range": list(u.friction_range) if u.friction_range else None,
@@ -255,9 +266,13 @@ def class_polytope(design: FeederDesign, unc: Uncertainty | None = None) -> Clas
         robust.append(err)
 
     phi_max = friction_angle(max(unc.friction_range or (mu, mu)))
-    for i in range(k):  # the allowed range binds the installed angle; physics binds every error
+    top = unc.max_angle
+    for i in range(k):  # the allowed range binds the installed angle; physics (and max_angle) every error
         add({i: -1.0}, -model.angle_min, f"fence {i + 1} >= {model.angle_min:g}", err=False)
         add({i: 1.0}, model.angle_max, f"fence {i + 1} <= {model.angle_max:g}", err=False)
+        if top is not None:
+            add({i: -1.0}, -model.angle_min, f"fence {i + 1} with its error >= {model.angle_min:g} (buildable)")
+            add({i: 1.0}, top, f"fence {i + 1} with its error <= {top:g} (buildable)")
         add({i: -1.0}, -(phi_max + 1e-6), f"fence {i + 1} does not jam")
         add({i: 1.0}, 90.0 - 1e-6, f"fence {i + 1} below 90 degrees")
     sets = edge_sets(part, mu, model.exit, fences)

@@ -762,7 +762,9 @@ def test_design_robust_on_the_command_line_prints_the_tolerances_and_fills_the_j
     rob = doc["robust"]
     assert rob["status"] == "optimal" and rob["solver"] in ("HIGHS", "CLARABEL")
     assert (rob["friction_range"], rob["com_radius"]) == ([0.25, 0.35], 0.2)
-    assert rob["margin_deg"] > rob["grid_margin_deg"] > 0  # tuning never loses, and here it gains
+    # tuning never loses, and here it gains; the grid design's fence at +70 may not go steeper
+    # than --angles allows, so its own margin is 0
+    assert rob["margin_deg"] > rob["grid_margin_deg"] >= 0
     assert [f["margin_deg"] for f in doc["fences"]] == pytest.approx([rob["margin_deg"]] * 2, abs=1e-9)
     assert "own tolerance" in r.output and "grid angle" in r.output
     grid = ", ".join(f"{a:+g}" for a in rob["grid_angles_deg"])

@@ -17,7 +17,7 @@ from ..batch import default_workers, find_part_files, run_batch, summary_lines
 from ..io.parts import SUPPORTED_SUFFIXES
 from ..mechanics.exits import EXIT_MODELS
 from . import EXIT_INVALID, EXIT_OK, exit_with, report_errors
-from .design import build_model, build_uncertainty, robust_options
+from .design import build_model, build_uncertainty, implied_robust, robust_options
 from .options import (angle_step_option, angles_option, compose, friction_option, max_fences_option,
                       suffix_callback, symmetry_tol_option)
 
@@ -121,6 +121,7 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
         raise click.UsageError("--resume needs --out FILE")
     model = build_model(friction, angles, angle_step, "band" if exit_model == "all" else exit_model,
                         max_fences, time_limit)
+    robust = implied_robust(robust, friction_range, com_radius)
     unc = build_uncertainty(friction_range, com_radius, prefer) if robust else None
     if not find_part_files(paths):
         suffixes = ", ".join(SUPPORTED_SUFFIXES)

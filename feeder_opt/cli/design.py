@@ -17,7 +17,8 @@ from ..search.design import other_exit_results
 from . import EXIT_NO_FEEDER, exit_with, report_errors
 from .options import AngleRange, compose, design_options, json_option, report_option, symmetry_tol_option
 
-__all__ = ["command", "robust_options", "build_model", "build_uncertainty", "alternatives_line", "run_design"]
+__all__ = ["command", "robust_options", "robust_search_options", "implied_robust", "build_model",
+           "build_uncertainty", "alternatives_line", "run_design"]
 
 EXIT_NAMES = {"band": "straight-fence", "belt": "curved-tail", "fence": "idealised"}
 EXIT_PHRASES = {"band": "with straight fences", "belt": "with curved tails", "fence": "idealised"}
@@ -47,9 +48,9 @@ def robust_options():
     return compose(
         click.option("--robust", is_flag=True, help="Tune the fence angles for the largest margin (cvxpy)."),
         click.option("--friction-range", "friction_range", type=FrictionRange(), default=None,
-                     help="With --robust: the design must hold for every friction in LO:HI."),
+                     help="The design must hold for every friction in LO:HI (implies --robust)."),
         click.option("--com-radius", "com_radius", type=click.FloatRange(min=0), default=0.0, show_default=True,
-                     metavar="R", help="With --robust: ... and every centre of mass within R (part units)."),
+                     metavar="R", help="... and every centre of mass within R, part units (R > 0 implies --robust)."),
         click.option("--prefer", "prefer", type=click.Choice(["margin", "near", "steep"]), default="margin",
                      show_default=True, help="With --robust: maximise the margin (LP), or trade it against "
                      "staying near the grid angles or steeper fences (QP, OSQP)."),
@@ -58,15 +59,32 @@ def robust_options():
     )
 
 
+def robust_search_options():
+    """``--min-margin`` and ``--max-angle`` (``design`` only; both imply ``--robust``)."""
+    return compose(
+        click.option("--min-margin", "min_margin", type=click.FloatRange(min=0), default=None, metavar="DEG",
+                     help="Robust search: the shortest design whose fences may all be off by DEG at once under "
+                     "the uncertainty, searching longer designs when the shortest cannot (implies --robust)."),
+        click.option("--max-angle", "max_angle", type=click.FloatRange(min=0, max=90, min_open=True, max_open=True),
+                     default=None, metavar="DEG", help="With --robust: the steepest |gamma| a fence may reach "
+                     "with its error (default: the --angles maximum; implies --robust)."),
+    )
+
+
+def implied_robust(robust: bool, friction_range, com_radius, *more) -> bool:
+    """``--robust``, or any uncertainty option that implies it."""
+    return bool(robust or friction_range is not None or com_radius > 0 or any(m is not None for m in more))
+
+
 def build_model(friction, angles, angle_step, exit_model, max_fences, time_limit) -> FeederModel:
     return FeederModel(friction=friction, angle_min=angles[0], angle_max=angles[1], angle_step=angle_step,
                        exit=exit_model, max_fences=max_fences, time_limit=time_limit)
 
 
-def build_uncertainty(friction_range, com_radius, prefer):
+def build_uncertainty(friction_range, com_radius, prefer, max_angle=None):
     from ..robust import Uncertainty
 
-    return Uncertainty(friction_range=friction_range, com_radius=com_radius, preference=prefer)
+    return Uncertainty(friction_range=friction_range, com_radius=com_radius, preference=prefer, max_angle=max_angle)
 
 
 def alternatives_line(part, model: FeederModel) -> str:
@@ -121,29 +139,26 @@ def render_design(design, console: Console, robust=None, n_designs=None, capped=
     for note in part_notes(p):
         console.print(f"note: {note} (a shorter feeder may exist)")
     if robust is not None:
-        line = f"robust: {robust.status}"
-        if robust.margin_deg is not None:
-            line += f", every fence may be off by {robust.margin_deg:.3f} deg at once"
-            if robust.grid_margin_deg is not None:
-                grid = ", ".join(f"{a:+g}" for a in robust.grid_angles) if robust.grid_angles else "grid"
-                line += f" (the grid design {grid}: {max(robust.grid_margin_deg, 0):.3f} deg)"
-        if robust.message and robust.status != "optimal":
-            line += f": {robust.message}"
-        if n_designs:
-            line += f"; best of {n_designs} shortest design{'s' if n_designs != 1 else ''}"
-            line += " (cap reached: more exist, raise --cap)" if capped else ""
-        console.print(line)
+        from .robust_text import robust_lines
+
+        for line in robust_lines(robust, design.model, n_designs, capped):
+            console.print(line)
     console.print(f"search: {design.states} states, {design.seconds * 1000:.1f} ms", style="dim")
 
 
-def run_design(part, model, *, robust=False, uncertainty=None, cap=50):
-    """Search (and tune); returns ``(design, robust_result, n_designs, capped)``."""
+def run_design(part, model, *, robust=False, uncertainty=None, cap=50, min_margin=None):
+    """Search (and tune); returns ``(design, robust_result, n_designs, capped)``.
+
+    ``robust`` runs :func:`feeder_opt.robust_search.robust_feeder` (fence errors
+    bounded by the angle range unless ``uncertainty.max_angle`` says otherwise).
+    """
     if not robust:
         return shortest_feeder(part, model), None, None, False
-    from ..robust import most_robust_feeder
+    from ..robust_search import robust_feeder
 
-    best, n, capped = most_robust_feeder(part, model, uncertainty, cap=cap)
-    return best.design, (best if best.design.feasible else None), n, capped
+    best = robust_feeder(part, model, uncertainty, min_margin=min_margin or 0.0, cap=cap)
+    last = (best.requirement.get("lengths_tried") or [{}])[-1]
+    return best.design, (best if best.design.feasible else None), last.get("designs"), bool(last.get("capped"))
 
 
 @click.command("design")
@@ -151,20 +166,26 @@ def run_design(part, model, *, robust=False, uncertainty=None, cap=50):
 @design_options()
 @symmetry_tol_option()
 @robust_options()
+@robust_search_options()
 @json_option()
 @report_option()
 @report_errors
 def command(part, friction, angles, angle_step, exit_model, max_fences, time_limit, symmetry_tol,
-            robust, friction_range, com_radius, prefer, cap, json_out, report_out):
+            robust, friction_range, com_radius, prefer, cap, min_margin, max_angle, json_out, report_out):
     """The shortest fence feeder for PART (MODEL.md), verified by simulation.
+
+    --friction-range, --com-radius R > 0, --min-margin and --max-angle imply
+    --robust. With --robust every fence with its error stays within --angles
+    (or up to --max-angle).
 
     Exit codes: 0 found, 1 invalid input, 2 usage error, 3 no feeder within
     --max-fences (the JSON then says "feasible": false).
     """
     p = read_part(part, symmetry_tol=symmetry_tol)
     model = build_model(friction, angles, angle_step, exit_model, max_fences, time_limit)
-    unc = build_uncertainty(friction_range, com_radius, prefer) if robust else None
-    design, rres, n, capped = run_design(p, model, robust=robust, uncertainty=unc, cap=cap)
+    robust = implied_robust(robust, friction_range, com_radius, min_margin, max_angle)
+    unc = build_uncertainty(friction_range, com_radius, prefer, max_angle) if robust else None
+    design, rres, n, capped = run_design(p, model, robust=robust, uncertainty=unc, cap=cap, min_margin=min_margin)
     if not design.feasible:
         from ..nofeeder import with_alternatives
 
@@ -181,10 +202,9 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
     if not design.feasible:
         from ..nofeeder import no_feeder_lines
 
-        msg = f"no {EXIT_NAMES[model.exit]} feeder within {model.max_fences} fences"
-        for note in part_notes(p):
-            msg += f"; note: {note}"
-        for line in [f"{p.label}: {msg}"] + no_feeder_lines(design):
+        lines = [f"{p.label}: no {EXIT_NAMES[model.exit]} feeder within {model.max_fences} fences"]
+        lines += no_feeder_lines(design) + [f"note: {note}" for note in part_notes(p)]
+        for line in lines:
             click.echo(line, err=json_out == "-")
         exit_with(EXIT_NO_FEEDER)
     if json_out != "-":

@@ -157,10 +157,15 @@ def _robust_info(robust) -> dict | None:
         return None
     u = robust.uncertainty
     fr = u.friction_range
+    from ..cli.robust_text import bounds_phrase, grid_margin_phrase, requirement_phrase
+
+    ok = robust.status == "optimal"
     return {
-        "status": robust.status, "ok": robust.status == "optimal",
-        "margin": _deg(robust.margin_deg),
-        "grid_margin": _deg(robust.grid_margin_deg),
+        "status": robust.status, "ok": ok,
+        "margin": (f"every fence may be off by {_deg(robust.margin_deg)} at once" if ok else
+                   "none: these fences are not robust under this uncertainty"),
+        "grid_margin": grid_margin_phrase(robust.grid_margin_deg).replace(" deg", "°", 1),
+        "bounds": bounds_phrase(robust, robust.design.model), "requirement": requirement_phrase(robust),
         "message": robust.message, "solver": robust.solver or "—",
         "friction": "the model's μ exactly" if fr is None else f"μ anywhere in [{fr[0]:g}, {fr[1]:g}]",
         "com": "exact" if not u.com_radius else f"anywhere within {u.com_radius:g} {robust.design.part.units}",
@@ -169,11 +174,15 @@ def _robust_info(robust) -> dict | None:
     }
 
 
-def _verdict(design) -> dict:
+def _verdict(design, robust=None) -> dict:
     if not design.feasible:
         reason = design.reason or "no feeder within the depth limit"
         return {"ok": False, "headline": "No feeder", "detail": reason[0].upper() + reason[1:] + "."}
     angles = ", ".join(f"{a:+.2f}°" for a in design.angles)
+    if robust is not None and robust.status != "optimal":
+        return {"ok": False, "headline": f"{design.n_fences}-fence feeder, not robust under the stated uncertainty",
+                "detail": f"Fences {angles} are verified by dense simulation for the nominal model only. "
+                          f"Robust search: {robust.message}."}
     return {"ok": True, "headline": f"{design.n_fences}-fence feeder",
             "detail": f"Fences {angles}; the part ends resting on the last fence at "
                       f"θF = {_deg(design.final_orientation, 2)}, whatever its orientation on arrival. "
@@ -192,7 +201,7 @@ def report_context(design, robust=None, *, figures=(), origin: str | None = None
         "title": f"Fence feeder for {design.part.name}",
         "css_title": re.sub(r"[^\w .,()+-]", "", f"Fence feeder for {design.part.name}"),
         "version": __version__, "origin": origin,
-        "verdict": _verdict(design),
+        "verdict": _verdict(design, robust),
         "part": _part_info(design, pfs), "model": _model_info(model),
         "feasible": feasible,
         "fences": _fence_rows(design, robust, pfs) if feasible else [],

@@ -143,8 +143,9 @@ def _robust(doc: _Doc, design):
     g = lambda key, kinds, default=None: doc.get(r, key, f"robust.{key}", kinds, optional=True, default=default)  # noqa: E731
     fr = g("friction_range", (list, type(None)))
     try:
+        top = g("max_angle_deg", (Real, type(None)))
         unc = Uncertainty(friction_range=tuple(fr) if fr else None, com_radius=float(g("com_radius", Real, 0.0)),
-                          preference=g("preference", str, "margin"))
+                          preference=g("preference", str, "margin"), max_angle=None if top is None else float(top))
     except (ValueError, TypeError) as e:
         doc.fail(f"robust: {e}")
     floats = lambda key: tuple(float(x) for x in g(key, list, []) if isinstance(x, Real))  # noqa: E731
@@ -153,7 +154,17 @@ def _robust(doc: _Doc, design):
         status=doc.get(r, "status", "robust.status", str), design=design,
         margin_deg=None if margin is None else float(margin), grid_margin_deg=None if grid is None else float(grid),
         tolerances_deg=floats("tolerances_deg"), message=g("message", str, ""), solver=g("solver", str, ""),
-        solver_stats=g("solver_stats", dict, {}), uncertainty=unc, grid_angles=floats("grid_angles_deg"))
+        solver_stats=g("solver_stats", dict, {}), uncertainty=unc, grid_angles=floats("grid_angles_deg"),
+        requirement=_requirement(g))
+
+
+def _requirement(g) -> dict:
+    """The robust search's ``--min-margin`` summary, kept only when its fields have their types."""
+    need, k0 = g("min_margin_deg", (Real, type(None))), g("shortest_n_fences", (int, type(None)))
+    k, extra = g("n_fences", (int, type(None))), g("extra_fences", (int, type(None)))
+    if need is None or any(isinstance(v, bool) for v in (k0, k, extra)):
+        return {}
+    return {"min_margin_deg": float(need), "shortest_n_fences": k0, "n_fences": k, "extra_fences": extra}
 
 
 def load_design(path):

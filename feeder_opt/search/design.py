@@ -25,7 +25,7 @@ from .tables import Transitions
 from .verify import edge_sets, verify_design
 
 __all__ = ["Fence", "FeederDesign", "shortest_feeder", "shortest_feeders", "design_from_fences",
-           "other_exit_results"]
+           "other_exit_results", "designs_from_search"]
 
 
 @dataclass(frozen=True)
@@ -233,6 +233,11 @@ def shortest_feeders(part: Part, model: FeederModel | None = None, *, cap: int =
     """
     model = model or FeederModel()
     T, S = _run(part, model, collect_all=True)
+    return designs_from_search(part, model, T, S, cap=cap, key=key)
+
+
+def designs_from_search(part: Part, model: FeederModel, T: Transitions, S: Search, *, cap: int, key=None):
+    """The designs of a finished ``collect_all`` search, one per ``key`` (see :func:`shortest_feeders`)."""
     if not S.goals:
         return [FeederDesign(part=part, model=model, feasible=False, reason=_reason(T, model),
                              states=len(S.gi), expanded=S.expanded, seconds=S.seconds, search=S)], False
