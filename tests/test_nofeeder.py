@@ -145,3 +145,12 @@ def test_alternatives_of_a_tumbling_part_skip_what_cannot_help():
     d = with_alternatives(shortest_feeder(make_part([[0, 0], [2, 0], [2, 1], [0, 1]]), FeederModel(friction=2.5)))
     assert [a.kind for a in d.alternatives] == ["exit", "exit"]
     assert all(not alternative_json(a)["found"] for a in d.alternatives)
+
+
+def test_report_of_an_infeasible_design_says_why_and_marks_the_uncertified_design():
+    from feeder_opt.report import render_html
+
+    html = render_html(shortest_feeder(make_part(HEXA, name="hexa"), FeederModel()))
+    assert "Every first fence is a dead end" in html and "What would work" in html
+    assert '<li class="warn"><b>UNCERTIFIED straight fences, clean-exit rule dropped</b>' in html
+    assert "wider angle range 20..75 deg (<code>--angles 20:75</code>): 3 fences" in html

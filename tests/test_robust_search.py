@@ -151,3 +151,32 @@ def test_cli_min_margin_says_what_it_costs(tmp_path):
 def test_help_says_which_options_imply_robust():
     out = CliRunner().invoke(main, ["design", "--help"]).output
     assert "implies --robust" in out and "--min-margin" in out and "--max-angle" in out
+
+
+def test_batch_friction_range_implies_robust(tmp_path):
+    path = tmp_path / "rect.json"
+    path.write_text(json.dumps({"name": "rect", "vertices": [[0, 0], [2, 0], [2, 1], [0, 1]]}))
+    out = tmp_path / "b.jsonl"
+    r = CliRunner().invoke(main, ["batch", str(path), "--friction-range", "0.25:0.35", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    rec = json.loads(out.read_text().splitlines()[0])
+    assert rec["robust"]["friction_range"] == [0.25, 0.35] and rec["robust"]["status"] == "optimal"
+
+
+@pytest.mark.slow
+def test_the_readme_api_example_prints_what_the_readme_says(tmp_path, monkeypatch):
+    import contextlib
+    import io
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    text = (root / "README.md").read_text()
+    code = re.search(r"## Python API\n\n```python\n(.*?)```", text, re.S).group(1)
+    expected = re.search(r"```python\n.*?```\n\nprints[^\n]*\n\n```text\n(.*?)```", text, re.S).group(1)
+    (tmp_path / "models").symlink_to(root / "models")
+    monkeypatch.chdir(tmp_path)
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(code, "README.md", "exec"), {})
+    assert out.getvalue() == expected and (tmp_path / "quad.html").stat().st_size > 0
