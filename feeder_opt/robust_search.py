@@ -17,10 +17,12 @@ Examples
 >>> from feeder_opt.geometry.polygon import make_part
 >>> from feeder_opt.search import FeederModel
 >>> from feeder_opt.robust import Uncertainty
->>> quad = make_part([[0, 0], [5, 0], [4, 2], [1, 3]])
->>> r = robust_feeder(quad, FeederModel(exit="belt"), Uncertainty(friction_range=(0.25, 0.35)), min_margin=1.0)
->>> r.status, r.requirement["shortest_n_fences"], r.design.n_fences, r.margin_deg >= 1.0
-('optimal', 4, 4, True)
+>>> rect = make_part([[0, 0], [2, 0], [2, 1], [0, 1]])
+>>> r = robust_feeder(rect, FeederModel(exit="belt"), Uncertainty(friction_range=(0.25, 0.35)), min_margin=1.0)
+>>> r.status, r.requirement["shortest_n_fences"], r.design.n_fences, round(r.margin_deg, 3)
+('optimal', 2, 2, 12.072)
+>>> [abs(a) + r.margin_deg <= 70 for a in r.design.angles]  # every fence with its error stays buildable
+[True, True]
 """
 
 from __future__ import annotations

@@ -38,7 +38,7 @@ from dataclasses import replace
 import numpy as np
 
 from .constants import tol
-from .mechanics.exits import clean_threshold, next_contact_arc
+from .mechanics.exits import clean_threshold
 from .mechanics.push import friction_angle
 from .robust import Uncertainty, _bp_vertex, _spreads
 from .search.tables import Transitions
@@ -79,14 +79,7 @@ class RobustTransitions(Transitions):
         return replace(pf, bp=hi), replace(pf, bp=lo)
 
     def _build(self, gi: int):
-        here = self.side_of(gi)
-        there = self.sides[-here.sigma]
-        L = np.arange(here.K)
-        eta = here.pf.eta_lifted(L)[None, :]
-        g_next = there.angles[:, None]
-        lo, hi = next_contact_arc(eta, float(self.angles[gi]), g_next, self.model.exit)
-        lo = np.broadcast_to(lo, (len(there.angles), here.K))
-        hi = np.broadcast_to(hi, (len(there.angles), here.K))
+        here, there, lo, hi = self._arcs(gi)
         if not there.K:
             zero = np.zeros(lo.shape, dtype=np.int64)
             return zero, zero

@@ -57,8 +57,7 @@ def _plural(n: int, word: str) -> str:
 
 def alternatives(part, model) -> list[dict]:
     """What the other exit models give for ``part`` under ``model`` (MODEL.md section 8's trade-off)."""
-    return [{"exit": ex, "name": EXIT_INFO[ex][0], "result": result, "option": f"--exit {ex}", "certified": True}
-            for ex, result in other_exit_results(part, model)]
+    return [{"exit": ex, "name": EXIT_INFO[ex][0], "result": result} for ex, result in other_exit_results(part, model)]
 
 
 def _alternatives_of(design) -> list[dict]:

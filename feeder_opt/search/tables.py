@@ -99,7 +99,8 @@ class Transitions:
             t = self._tables[key] = self._build(gi)
         return t
 
-    def _build(self, gi: int):
+    def _arcs(self, gi: int):
+        """``(here, there, lo, hi)``: both sides and the contact-normal arcs, shape ``(n_next, K')``, after ``gi``."""
         here = self.side_of(gi)
         there = self.sides[-here.sigma]
         L = np.arange(here.K)
@@ -108,6 +109,10 @@ class Transitions:
         lo, hi = next_contact_arc(eta, float(self.angles[gi]), g_next, self.model.exit)
         lo = np.broadcast_to(lo, (len(there.angles), here.K))
         hi = np.broadcast_to(hi, (len(there.angles), here.K))
+        return here, there, lo, hi
+
+    def _build(self, gi: int):
+        here, there, lo, hi = self._arcs(gi)
         f_lo = there.pf.index(lo)[0] if there.K else np.zeros_like(lo, dtype=np.int64)
         f_hi = there.pf.index(hi)[1] if there.K else np.zeros_like(hi, dtype=np.int64)
         # With symmetry s, edge k + K' is edge k turned by one period, so a lifted
