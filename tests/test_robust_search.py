@@ -89,6 +89,7 @@ def test_an_impossible_requirement_is_infeasible_and_never_verified():
     html = render_html(r.design, r)
     assert "not robust under the stated uncertainty" in html and "verdict bad" in html
     assert "may be off by — at once" not in html and "Verified by dense simulation." not in html
+    assert f"{r.grid_margin_deg:.3f}° (negative: the grid design may fail" in html  # the JSON's number, signed
 
 
 @pytest.mark.parametrize("verts, mu, exit", [
