@@ -232,12 +232,22 @@ def uncertified_feeder(part, model):
 # ----------------------------------------------------------------------------- what would work
 
 
+def _none_note(d) -> str:
+    """"none", and how far that was decided, for an infeasible design."""
+    why = d.why or {}
+    if why.get("code") in ("exhausted", "first_fence_unclean"):
+        return f"none at any length (the search is exhausted at depth {why['depth']})"
+    if why.get("code") == "max_fences":
+        return f"none within {why['max_fences']} fences"
+    return "none"
+
+
 def _attempt(kind, model, run, note=""):
     try:
         d = run(model)
     except SearchLimitError:
         return Alternative(kind, model, None, "time limit reached")
-    return Alternative(kind, model, d if d.feasible else None, note if d.feasible else "none")
+    return Alternative(kind, model, d if d.feasible else None, note if d.feasible else _none_note(d))
 
 
 def _wider(part, model, search):
@@ -254,10 +264,12 @@ def _wider(part, model, search):
                               angle_max=round(model.angle_max + j * step, 9))
             d = search(m)
             memo[i, j] = (m, d if d.feasible else None)
+            notes[i, j] = "" if d.feasible else _none_note(d)
         return memo[i, j]
 
+    notes = {}
     if found(n_lo, n_hi)[1] is None:
-        return Alternative("wider_angles", found(n_lo, n_hi)[0], None, "none")
+        return Alternative("wider_angles", found(n_lo, n_hi)[0], None, notes[n_lo, n_hi])
     best, j_hi = (n_lo, n_hi), n_hi
     for i in range(n_lo + 1):  # the least upper widening j(i) falls as the lower one i grows
         if i >= sum(best):
@@ -358,8 +370,8 @@ def alternative_summary(a: Alternative) -> dict:
     }[a.kind]
     if not a.found:
         result = a.note or "none"
-        if a.kind == "wider_angles" and result == "none":
-            result = "none even in the widest range"
+        if a.kind == "wider_angles" and result.startswith("none"):
+            result += ", even in the widest range"
     else:
         result = _fences_phrase(a.design)
         if a.kind == "uncertified":
