@@ -56,6 +56,13 @@ def alternatives(part, model) -> list[dict]:
     return [{"exit": ex, "name": EXIT_INFO[ex][0], "result": result} for ex, result in other_exit_results(part, model)]
 
 
+def _alternatives_of(design) -> list[dict]:
+    """What would work for an infeasible design (:func:`feeder_opt.nofeeder.what_would_work`)."""
+    from ..nofeeder import alternative_summary, with_alternatives
+
+    return [alternative_summary(a) for a in with_alternatives(design).alternatives]
+
+
 def _part_info(design, pfs) -> dict:
     p = design.part
     g = p.geometry
@@ -145,10 +152,15 @@ def _robust_info(robust) -> dict | None:
         return None
     u = robust.uncertainty
     fr = u.friction_range
+    from ..cli.robust_text import bounds_phrase, grid_margin_phrase, requirement_phrase
+
+    ok = robust.status == "optimal"
     return {
-        "status": robust.status, "ok": robust.status == "optimal",
-        "margin": _deg(robust.margin_deg),
-        "grid_margin": _deg(robust.grid_margin_deg),
+        "status": robust.status, "ok": ok,
+        "margin": (f"every fence may be off by {_deg(robust.margin_deg)} at once" if ok else
+                   "none: these fences are not robust under this uncertainty"),
+        "grid_margin": grid_margin_phrase(robust.grid_margin_deg).replace(" deg", "°", 1),
+        "bounds": bounds_phrase(robust, robust.design.model), "requirement": requirement_phrase(robust),
         "message": robust.message, "solver": robust.solver or "—",
         "friction": "the model's μ exactly" if fr is None else f"μ anywhere in [{fr[0]:g}, {fr[1]:g}]",
         "com": "exact" if not u.com_radius else f"anywhere within {u.com_radius:g} {robust.design.part.units}",
@@ -157,13 +169,18 @@ def _robust_info(robust) -> dict | None:
     }
 
 
-def _verdict(design) -> dict:
-    """The summary box: ``kind`` is ``verified`` (buildable), ``idealised`` (the ``fence`` model) or ``none``."""
+def _verdict(design, robust=None) -> dict:
+    """The summary box: ``kind`` is ``verified`` (buildable), ``idealised`` (the ``fence`` model), ``not_robust`` or ``none``."""
     if not design.feasible:
         reason = design.reason or "no feeder within the depth limit"
         return {"ok": False, "kind": "none", "headline": "No feeder",
                 "detail": reason[0].upper() + reason[1:] + "."}
     angles = ", ".join(f"{a:+.2f}°" for a in design.angles)
+    if robust is not None and robust.status != "optimal":
+        return {"ok": False, "kind": "not_robust",
+                "headline": f"{design.n_fences}-fence feeder, not robust under the stated uncertainty",
+                "detail": f"Fences {angles} are verified by dense simulation for the nominal model only. "
+                          f"Robust search: {robust.message}."}
     lo, hi = design.leaving
     detail = (f"Fences {angles}; the part ends resting on the last fence at "
               f"θF = {_deg(design.on_fence, 2)} (on the fence), whatever its orientation on arrival, and "
@@ -190,12 +207,12 @@ def report_context(design, robust=None, *, figures=(), origin: str | None = None
         "title": f"Fence feeder for {design.part.name}",
         "css_title": re.sub(r"[^\w .,()+-]", "", f"Fence feeder for {design.part.name}"),
         "version": __version__, "origin": origin,
-        "verdict": _verdict(design),
+        "verdict": _verdict(design, robust),
         "part": _part_info(design, pfs), "model": _model_info(model),
         "feasible": feasible,
         "fences": _fence_rows(design, robust, pfs) if feasible else [],
         "final": _final_info(design) if feasible else None,
-        "alternatives": [] if feasible else alternatives(design.part, model),
+        "alternatives": [] if feasible else _alternatives_of(design),
         "exit_name": EXIT_INFO[model.exit][0],
         "robust": _robust_info(robust),
         "robust_columns": bool(robust is not None and robust.tolerances_deg),
