@@ -79,6 +79,12 @@ class Part:
     description : str
     symmetry_tol : float
         The relative tolerance the symmetry orders were found with (MODEL.md: 1e-9).
+    outline_tol : float
+        How far (part units) each vertex of the part as made may lie from where
+        it is drawn; 0: exactly as drawn. See :mod:`feeder_opt.mechanics.tolerance`.
+    outline_com_radius : float or None
+        With ``outline_tol``: how far the centre of mass may move (None: it
+        moves with the outline, bounded by ``centroid_shift_bound``).
     """
 
     name: str
@@ -93,6 +99,8 @@ class Part:
     com_given: bool = False
     description: str = ""
     symmetry_tol: float = tol.symmetry_rel
+    outline_tol: float = 0.0
+    outline_com_radius: float | None = None
 
     def __eq__(self, other):
         if not isinstance(other, Part):
@@ -331,7 +339,8 @@ def _part_symmetry(poly: Polygon, com: np.ndarray, s: int, scale: float, rel: fl
 
 
 def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = "mm",
-              source: str | None = None, description: str = "", symmetry_tol: float | None = None) -> Part:
+              source: str | None = None, description: str = "", symmetry_tol: float | None = None,
+              outline_tol: float = 0.0, outline_com_radius: float | None = None) -> Part:
     """Validate an outline and build a :class:`Part`.
 
     Parameters
@@ -349,6 +358,9 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
         coordinates rounded to 4 decimals) treats a nearly symmetric part as
         symmetric: its hull geometry is then symmetrised exactly, which moves
         it by at most that fraction of its radius.
+    outline_tol, outline_com_radius : float, optional
+        The part as made (see :class:`Part`); checked when its push functions
+        are first built.
 
     Raises
     ------
@@ -412,4 +424,5 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
         name=name, vertices=_readonly(outline), holes=tuple(_readonly(r) for r in rings),
         com=_readonly(com_arr), hull=_readonly(hull), symmetry=s, part_symmetry=sp,
         units=units, source=source, com_given=given, description=description, symmetry_tol=rel,
+        outline_tol=float(outline_tol), outline_com_radius=outline_com_radius,
     )

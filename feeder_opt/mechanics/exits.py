@@ -79,8 +79,15 @@ def trailing_exterior(part, side: int) -> np.ndarray:
 
     The trailing vertex passes the fence end last: ``p_j`` on a left fence,
     ``p_{j+1}`` on a right fence (edge ``j`` runs from ``p_j`` to ``p_{j+1}``).
+    The part as made (``part.outline_tol > 0``): the least exterior angle any
+    outline within the tolerance has there.
     """
-    ext = part.geometry.ext
+    if part.outline_tol > 0:
+        from .tolerance import outline_bounds
+
+        ext = outline_bounds(part).ext_lo
+    else:
+        ext = part.geometry.ext
     return ext if side > 0 else np.roll(ext, -1)
 
 

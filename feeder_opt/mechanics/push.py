@@ -33,7 +33,7 @@ from ..constants import tol
 from ..geometry.angles import wrap360
 from ..geometry.polygon import Part
 
-__all__ = ["PushFunction", "push_function", "friction_angle", "jams", "side_name"]
+__all__ = ["PushFunction", "push_function", "nominal_push_function", "friction_angle", "jams", "side_name"]
 
 
 def friction_angle(mu: float) -> float:
@@ -166,6 +166,14 @@ class PushFunction:
         near_hi = (self.bp[j + 1] - x) <= tol.angle_deg
         return base - near_lo, base + near_hi
 
+    def exit_spread(self, L):
+        """How far the normal of lifted edge ``L`` may turn: 0 for the part as drawn."""
+        return 0.0
+
+    def critical_points(self) -> np.ndarray:
+        """Where :meth:`index` changes: the breakpoints."""
+        return self.bp[:-1]
+
     def __call__(self, nu):
         """Resting edge normal(s) for contact normals ``nu``: ``(eta_lo, eta_hi)`` lifted."""
         lo, hi = self.index(nu)
@@ -175,6 +183,10 @@ class PushFunction:
 def push_function(part: Part, side: int, mu: float) -> PushFunction:
     """The push function of ``part`` against a fence of ``side`` (+1 left, -1 right).
 
+    A part with an outline tolerance (``part.outline_tol > 0``) gets the
+    set-valued push function that holds for every outline within it
+    (:func:`feeder_opt.mechanics.tolerance.tolerant_push_function`).
+
     Parameters
     ----------
     part : Part
@@ -183,6 +195,15 @@ def push_function(part: Part, side: int, mu: float) -> PushFunction:
     mu : float
         Fence friction, ``mu >= 0``.
     """
+    if part.outline_tol > 0:
+        from .tolerance import tolerant_push_function
+
+        return tolerant_push_function(part, side, mu)
+    return nominal_push_function(part, side, mu)
+
+
+def nominal_push_function(part: Part, side: int, mu: float) -> PushFunction:
+    """The push function of ``part`` exactly as drawn (MODEL.md section 2), whatever its outline tolerance."""
     if side not in (1, -1):
         raise ValueError(f"side must be +1 or -1, got {side!r}")
     if not (mu >= 0 and math.isfinite(mu)):

@@ -81,8 +81,12 @@ def _model(doc: _Doc) -> FeederModel:
         ("angle_step", "angle_step_deg"))}
     exit_model = doc.get(m, "exit", "model.exit", str)
     max_fences = doc.get(m, "max_fences", "model.max_fences", int)
+    made = {"outline_tol": float(doc.get(m, "outline_tol", "model.outline_tol", Real, optional=True, default=0.0)),
+            "outline_com_radius": doc.get(m, "outline_com_radius", "model.outline_com_radius", (Real, type(None)),
+                                          optional=True)}
     try:
-        return FeederModel(exit=exit_model, max_fences=max_fences, **{k: float(v) for k, v in values.items()})
+        return FeederModel(exit=exit_model, max_fences=max_fences, **made,
+                           **{k: float(v) for k, v in values.items()})
     except ValueError as e:
         doc.fail(f"model: {e}")
 

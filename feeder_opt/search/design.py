@@ -117,6 +117,16 @@ def _reason(T: Transitions, model: FeederModel) -> str:
     return f"no feeder with {model.max_fences} or fewer fences"
 
 
+def as_made(part: Part, model: FeederModel) -> Part:
+    """``part`` with the model's outline tolerance, when it has one (else ``part`` itself)."""
+    if model.outline_tol <= 0 or (part.outline_tol, part.outline_com_radius) == (
+            model.outline_tol, model.outline_com_radius):
+        return part
+    from dataclasses import replace
+
+    return replace(part, outline_tol=model.outline_tol, outline_com_radius=model.outline_com_radius)
+
+
 def design_from_fences(part: Part, model: FeederModel, fences, **stats) -> FeederDesign:
     """Verify a fence sequence densely and describe it as a :class:`FeederDesign`.
 
@@ -126,6 +136,7 @@ def design_from_fences(part: Part, model: FeederModel, fences, **stats) -> Feede
         If the fences do not leave one edge (this is a bug when the search found them).
     """
     fences = [float(g) for g in fences]
+    part = as_made(part, model)
     verify_design(part, model.friction, model.exit, fences)
     from ..mechanics.push import push_function
 
@@ -149,7 +160,7 @@ def design_from_fences(part: Part, model: FeederModel, fences, **stats) -> Feede
 
 
 def _run(part: Part, model: FeederModel, collect_all: bool):
-    T = Transitions(part, model)
+    T = Transitions(as_made(part, model), model)
     S = Search(T, collect_all=collect_all)
     S.run()
     return T, S
@@ -170,7 +181,7 @@ def shortest_feeder(part: Part, model: FeederModel | None = None) -> FeederDesig
     T, S = _run(part, model, collect_all=False)
     stats = dict(states=len(S.gi), expanded=S.expanded, search=S)
     if not S.goals:
-        return FeederDesign(part=part, model=model, feasible=False, reason=_reason(T, model),
+        return FeederDesign(part=T.part, model=model, feasible=False, reason=_reason(T, model),
                             seconds=S.seconds, **stats)
     fences = [float(T.angles[S.gi[n]]) for n in S.path(S.goals[0])]
     d = design_from_fences(part, model, fences, **stats)
@@ -214,14 +225,14 @@ def shortest_feeders(part: Part, model: FeederModel | None = None, *, cap: int =
     model = model or FeederModel()
     T, S = _run(part, model, collect_all=True)
     if not S.goals:
-        return [FeederDesign(part=part, model=model, feasible=False, reason=_reason(T, model),
+        return [FeederDesign(part=T.part, model=model, feasible=False, reason=_reason(T, model),
                              states=len(S.gi), expanded=S.expanded, seconds=S.seconds, search=S)], False
     designs, seen = [], set()
     stats = dict(states=len(S.gi), expanded=S.expanded, seconds=S.seconds, search=S)
     for g in S.goals:
         for p in S.all_paths(g, 4 * cap):
             fences = [float(T.angles[S.gi[n]]) for n in p]
-            k = key(fences) if key else (fences[0] > 0, tuple(map(tuple, edge_sets(part, model.friction,
+            k = key(fences) if key else (fences[0] > 0, tuple(map(tuple, edge_sets(T.part, model.friction,
                                                                                   model.exit, fences))))
             if k in seen:  # the same class sequence: one representative is enough
                 continue

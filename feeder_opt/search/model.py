@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 from ..mechanics.exits import check_exit
 from ..mechanics.push import friction_angle
+from ..mechanics.tolerance import check_outline_tol
 
 __all__ = ["FeederModel"]
 
@@ -40,6 +41,13 @@ class FeederModel:
         Depth limit.
     time_limit : float or None
         Seconds; the search stops cleanly with :class:`~feeder_opt.errors.SearchLimitError`.
+    outline_tol : float
+        The part as made: every hull vertex anywhere within this distance (part
+        units) of where it is drawn; designs then hold for every such outline
+        (:mod:`feeder_opt.mechanics.tolerance`). 0: the part exactly as drawn.
+    outline_com_radius : float or None
+        With ``outline_tol``: the centre of mass anywhere within this distance of
+        where it is drawn; None: it moves with the outline.
     """
 
     friction: float = 0.3
@@ -49,6 +57,8 @@ class FeederModel:
     exit: str = "band"
     max_fences: int = 12
     time_limit: float | None = None
+    outline_tol: float = 0.0
+    outline_com_radius: float | None = None
 
     def __post_init__(self):
         if not (isinstance(self.friction, (int, float)) and math.isfinite(self.friction) and self.friction >= 0):
@@ -62,6 +72,7 @@ class FeederModel:
             raise ValueError(f"max_fences must be an integer >= 1, got {self.max_fences!r}")
         if self.time_limit is not None and not self.time_limit > 0:
             raise ValueError(f"time limit must be > 0 seconds, got {self.time_limit!r}")
+        check_outline_tol(self.outline_tol, self.outline_com_radius)
 
     def magnitudes(self) -> list[float]:
         """Grid values of ``|gamma|``, jamming ones (``<= atan(mu)``) dropped, increasing."""
@@ -92,4 +103,5 @@ class FeederModel:
             "angle_step_deg": self.angle_step,
             "exit": self.exit,
             "max_fences": self.max_fences,
-        }
+        } | ({"outline_tol": self.outline_tol, "outline_com_radius": self.outline_com_radius}
+             if self.outline_tol > 0 else {})

@@ -106,6 +106,8 @@ class Transitions:
         eta = here.pf.eta_lifted(L)[None, :]
         g_next = there.angles[:, None]
         lo, hi = next_contact_arc(eta, float(self.angles[gi]), g_next, self.model.exit)
+        spread = here.pf.exit_spread(L)[None, :] if self.part.outline_tol > 0 else 0.0
+        lo, hi = lo - spread, hi + spread  # the part as made: its edge normal may turn that far
         lo = np.broadcast_to(lo, (len(there.angles), here.K))
         hi = np.broadcast_to(hi, (len(there.angles), here.K))
         f_lo = there.pf.index(lo)[0] if there.K else np.zeros_like(lo, dtype=np.int64)

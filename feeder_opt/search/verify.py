@@ -60,7 +60,8 @@ def edge_sets(part: Part, mu: float, exit: str, fences) -> list[list[int]]:
         else:
             eta = pf.eta_lifted(np.array(current))
             lo, hi = next_contact_arc(eta, g, g_next, exit)
-            a, b = pf_next.index(lo)[0], pf_next.index(hi)[1]
+            spread = pf.exit_spread(np.array(current))
+            a, b = pf_next.index(lo - spread)[0], pf_next.index(hi + spread)[1]
             K = pf_next.n_stable
             current = sorted({int(x) % K for s, e in zip(a, b) for x in range(int(s), int(e) + 1)})
         out.append(current)
@@ -77,9 +78,10 @@ def _sample_arc(pf_next, lo: float, hi: float, n: int) -> np.ndarray:
     """Dense samples of the closed arc [lo, hi], with both sides of every breakpoint in it."""
     pts = [np.linspace(lo, hi, n)]
     if hi > lo:
+        crit = pf_next.critical_points()
         base = pf_next.bp[0]
         turns = np.arange(np.floor((lo - base) / 360.0) - 1, np.floor((hi - base) / 360.0) + 2)
-        bps = (pf_next.bp[:-1][None, :] + 360.0 * turns[:, None]).ravel()
+        bps = (crit[None, :] + 360.0 * turns[:, None]).ravel()
         bps = bps[(bps >= lo) & (bps <= hi)]
         pts.append(np.concatenate([bps, bps - 1e-7, bps + 1e-7]).clip(lo, hi))
     return np.concatenate(pts)
@@ -121,7 +123,8 @@ def verify_design(part: Part, mu: float, exit: str, fences, *, n_samples: int = 
                 samples.append(_sample_arc(pf_next, pf_next.bp[0], pf_next.bp[0] + 360.0, n_samples))
                 continue
             a, b = next_contact_arc(pf.eta_lifted(e), g, g_next, exit)
-            samples.append(_sample_arc(pf_next, float(a), float(b), band_samples))
+            spread = float(pf.exit_spread(e))
+            samples.append(_sample_arc(pf_next, float(a) - spread, float(b) + spread, band_samples))
         lo, hi = pf_next.index(np.concatenate(samples))
         current = _edges_hit(lo, hi, pf_next.n_stable)
         pf = pf_next

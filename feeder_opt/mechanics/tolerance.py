@@ -1,0 +1,351 @@
+"""Parts as made: an outline tolerance ``D`` and the push functions that hold for all of it.
+
+Every hull vertex of the part as made may lie anywhere within ``D`` of where it
+is drawn, and the centre of mass moves with the outline (or, when the user says
+so, anywhere within ``com_radius`` of where it is drawn). Everything is in the
+drawing's body frame; only the contact geometry moves.
+
+**The spreads** (each exact for its own quantity, proof in :func:`outline_bounds`):
+
+* the edge normal ``eta_j`` moves by at most ``e_j = asin(2D / l_j)``
+  (``l_j`` the edge's length);
+* the vertex angle ``psi_i`` seen from the centre of mass moves by at most
+  ``a_i = asin((D + R) / rho_i)`` (``R`` the centre of mass's displacement bound);
+* the exterior angle at vertex ``i`` by at most ``e_{i-1} + e_i``.
+
+The stability margins of :mod:`feeder_opt.mechanics.push`,
+``d_plus[j] = eta_j + sigma*phi - psi_j`` and ``d_minus[j] = psi_{j+1} - eta_j - sigma*phi``,
+then lie in ``d_plus[j] +- (e_j + a_j)`` and ``d_minus[j] +- (e_j + a_{j+1})``
+(summing the spreads of terms that in truth move together is **conservative**).
+An edge is *certainly stable* when both lower ends exceed MODEL.md's 1e-9
+degrees, *certainly unstable* when an upper end does not, and *uncertain*
+otherwise. The clean-exit threshold of an edge (MODEL.md section 3) uses the
+lowest exterior angle at its trailing vertex.
+
+**The set-valued push function** (:class:`TolerantPushFunction`) maps a contact
+normal to every edge any part within the tolerance can come to rest on: each
+edge that is stable for some outline, with its *outer basin* (from the lowest
+position any outline can give the breakpoint below it to the highest position
+of the one above, see :func:`_outer_basin`). Its index is a run of consecutive
+edges, so the search, the edge sets and the verification of
+:mod:`feeder_opt.search` use it unchanged; an edge's exit orientations widen by
+its normal's spread ``e_j`` (:meth:`TolerantPushFunction.exit_spread`).
+
+Examples
+--------
+>>> from feeder_opt.geometry.polygon import make_part
+>>> quad = make_part([[0, 0], [5, 0], [4, 2], [1, 3]], outline_tol=0.05)
+>>> pf = tolerant_push_function(quad, 1, 0.0)
+>>> pf.n_stable, pf.uncertain   # three stable edges as drawn, and the knife edge
+(4, (0,))
+>>> quad.hull[:2].tolist()
+[[5.0, 0.0], [4.0, 2.0]]
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..constants import tol
+from ..errors import InvalidPartError
+from .push import PushFunction, _ro, friction_angle, nominal_push_function
+
+__all__ = ["OutlineBounds", "TolerantPushFunction", "outline_bounds", "centroid_shift_bound",
+           "tolerant_push_function", "check_outline_tol"]
+
+
+def check_outline_tol(value, com_radius=None) -> tuple[float, float | None]:
+    """``(outline_tol, com_radius)`` validated: finite, ``>= 0``.
+
+    Raises
+    ------
+    ValueError
+        Either is negative or not finite.
+    """
+    d = float(value)
+    if not (math.isfinite(d) and d >= 0):
+        raise ValueError(f"outline tolerance must be a finite number >= 0, got {value!r}")
+    if com_radius is not None:
+        r = float(com_radius)
+        if not (math.isfinite(r) and r >= 0):
+            raise ValueError(f"centre-of-mass radius must be a finite number >= 0, got {com_radius!r}")
+        com_radius = r
+    return d, com_radius
+
+
+def _ring_terms(ring: np.ndarray, D: float):
+    """Per edge ``(a, b)`` of a ring (centre of mass at the origin): bounds on the
+    changes of ``(a + b)(a x b)`` (first moment, times 6) and ``a x b`` (area, times 2)."""
+    a, b = ring, np.roll(ring, -1, axis=0)
+    na, nb = np.hypot(*a.T), np.hypot(*b.T)
+    cross = np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+    s = np.hypot(*(a + b).T)
+    d_cross = D * (na + nb) + D * D  # |a x db + da x b + da x db|
+    d_moment = 2 * D * cross + s * d_cross + 2 * D * d_cross  # |ds (a x b) + s d(x) + ds d(x)|
+    return float(d_moment.sum()), float(d_cross.sum())
+
+
+def centroid_shift_bound(part, D: float) -> float:
+    """How far the area centroid can move when every outline vertex moves at most ``D``.
+
+    Proof: with the centroid at the origin the first moment is
+    ``N = (1/6) sum (a + b)(a x b)`` over the edges ``(a, b)`` of every ring and
+    ``N = 0`` as drawn; the area is ``A = (1/2) sum a x b``. Moving ``a, b`` by
+    ``da, db`` (``|da|, |db| <= D``) changes ``a x b`` by
+    ``a x db + da x b + da x db``, at most ``D(|a| + |b|) + D^2`` in size, and
+    ``a + b`` by at most ``2D``; expanding the product term by term bounds
+    ``|N'|`` by ``(1/6) sum [2D|a x b| + |a + b| dX + 2D dX]`` and
+    ``A' >= A - (1/2) sum dX``. The centroid ``N'/A'`` is then within
+    ``|N'| / A'`` of the drawn one. (Holes count as rings.)
+
+    >>> from feeder_opt.geometry.polygon import make_part
+    >>> sq = make_part([[-1, -1], [1, -1], [1, 1], [-1, 1]])
+    >>> round(centroid_shift_bound(sq, 0.01), 4)   # a translation alone moves it by 0.01
+    0.0165
+    """
+    rings = [np.asarray(part.vertices, float)] + [np.asarray(h, float) for h in part.holes]
+    area = sum(abs(0.5 * float(np.sum(r[:, 0] * np.roll(r[:, 1], -1) - np.roll(r[:, 0], -1) * r[:, 1])))
+               * (1 if i == 0 else -1) for i, r in enumerate(rings))
+    moment = cross = 0.0
+    for r in rings:
+        dm, dc = _ring_terms(r - part.com, D)
+        moment += dm
+        cross += dc
+    low = area - 0.5 * cross
+    return math.inf if low <= 0 else (moment / 6.0) / low
+
+
+@dataclass(frozen=True, eq=False)
+class OutlineBounds:
+    """The spreads of a part's hull angles under an outline tolerance.
+
+    Attributes
+    ----------
+    outline_tol : float
+        ``D``, part units.
+    com_radius : float
+        ``R``: how far the centre of mass may move.
+    com_derived : bool
+        True when ``R`` is :func:`centroid_shift_bound` (the centre of mass moves
+        with the outline), False when the user gave it.
+    psi_spread, eta_spread : ndarray, shape (m,)
+        ``a_i`` and ``e_j`` of the module docstring, degrees.
+    ext_lo : ndarray, shape (m,)
+        The least exterior angle at each hull vertex.
+    """
+
+    outline_tol: float
+    com_radius: float
+    com_derived: bool
+    psi_spread: np.ndarray
+    eta_spread: np.ndarray
+    ext_lo: np.ndarray
+
+
+def _asin_deg(r, dist) -> np.ndarray:
+    return np.degrees(np.arcsin(np.minimum(r / dist, 1.0)))
+
+
+def _check_hull(part, D: float, R: float, rho, lengths, ext_lo) -> None:
+    """The hull keeps its vertices and the centre of mass stays inside, for every outline."""
+    label = f"{part.label}: outline tolerance {D:g}"
+    hull = np.asarray(part.hull, float)
+    if not math.isfinite(R):
+        raise InvalidPartError(f"{label} is too large for the part: its area could vanish")
+    if (2 * D >= lengths).any():
+        j = int(np.argmin(lengths))
+        raise InvalidPartError(f"{label} is at least half of hull edge {j} (length {lengths[j]:.4g})")
+    if (ext_lo <= tol.collinear_deg).any():
+        i = int(np.argmin(ext_lo))
+        x, y = hull[i]
+        raise InvalidPartError(f"{label} lets hull vertex ({x:.6g}, {y:.6g}) leave the hull "
+                               "(its edges may turn collinear)")
+    nxt = np.roll(hull, -1, axis=0)
+    edge = nxt - hull
+    for v in np.asarray(part.vertices, float):
+        if np.min(np.hypot(*(hull - v).T)) <= 1e-12 * (1 + np.abs(v).max()):
+            continue
+        t = np.clip(np.einsum("ij,ij->i", v - hull, edge) / np.einsum("ij,ij->i", edge, edge), 0, 1)
+        dist = np.hypot(*(hull + t[:, None] * edge - v).T).min()
+        if dist <= 2 * D:
+            raise InvalidPartError(f"{label} lets outline vertex ({v[0]:.6g}, {v[1]:.6g}) join the hull "
+                                   f"(it lies {dist:.3g} inside it)")
+    c = np.asarray(part.com, float)
+    normal = np.stack([edge[:, 1], -edge[:, 0]], axis=1) / lengths[:, None]
+    inside = np.einsum("ij,ij->i", hull - c, normal).min()
+    if inside <= D + R or (D + R >= rho).any():
+        raise InvalidPartError(f"{label} with the centre of mass moving by up to {R:.4g} could put it "
+                               f"outside the hull (it lies {inside:.4g} inside)")
+
+
+def outline_bounds(part) -> OutlineBounds:
+    """The spreads of ``part.outline_tol`` (and ``part.outline_com_radius``), see the module docstring.
+
+    Each spread is exact for its own quantity: a vector ``v`` moved by at most
+    ``r < |v|`` turns by at most ``asin(r/|v|)``, attained where the moved tip
+    touches the tangent from the origin. An edge vector ``p_{j+1} - p_j`` moves
+    by at most ``2D``; a vertex seen from the centre of mass, ``p_i - c``, by
+    at most ``D + R``. The exterior angle is the difference of two normals.
+
+    Raises
+    ------
+    InvalidPartError
+        The tolerance could change the hull (a vertex leaving or joining it),
+        move the centre of mass outside it, or exceed half an edge.
+    """
+    D = float(part.outline_tol)
+    given = part.outline_com_radius
+    R = float(given) if given is not None else centroid_shift_bound(part, D)
+    g = part.geometry
+    hull = np.asarray(part.hull, float)
+    lengths = np.hypot(*(np.roll(hull, -1, axis=0) - hull).T)
+    s, k = g.symmetry, g.m // g.symmetry
+    e = _asin_deg(2 * D, lengths)
+    a = _asin_deg(D + R, g.rho) if math.isfinite(R) else np.full(g.m, 180.0)
+    if s > 1:  # keep the spreads exactly periodic, as the hull geometry is
+        e, a = np.tile(e[:k], s), np.tile(a[:k], s)
+    ext_lo = g.ext - e - np.roll(e, 1)
+    _check_hull(part, D, R, g.rho, lengths, ext_lo)
+    return OutlineBounds(D, R, given is None, _ro(a), _ro(e), _ro(ext_lo))
+
+
+@dataclass(frozen=True, eq=False)
+class TolerantPushFunction(PushFunction):
+    """A push function that holds for every outline within the part's tolerance.
+
+    ``edges`` / ``eta`` are every hull edge that is stable for some outline
+    (nominal normals); ``lo_end`` / ``hi_end`` their outer basins (lifted,
+    non-decreasing): a contact normal ``nu`` may end on edge ``L`` iff
+    ``lo_end[L] <= nu <= hi_end[L]`` (1e-9 degrees closed). ``bp`` holds the
+    *certain* basin ends, ``hi_end[L-1]`` below basin ``L`` (where it alone is
+    possible up to ``lo_end[L+1]``), so :meth:`lower_lifted` and
+    :meth:`upper_lifted` bound the contact normals that rest on ``L`` for
+    every outline.
+
+    Attributes
+    ----------
+    lo_end, hi_end : ndarray, shape (K,)
+    spread : ndarray, shape (K,)
+        The normal's spread ``e_j`` of each of these edges.
+    uncertain : tuple of int
+        Hull edges whose stability depends on the outline.
+    bounds : OutlineBounds
+    """
+
+    lo_end: np.ndarray = None
+    hi_end: np.ndarray = None
+    spread: np.ndarray = None
+    uncertain: tuple = ()
+    bounds: OutlineBounds = None
+
+    def index(self, nu):
+        """Lifted runs ``(lo, hi)`` of every edge an outline within the tolerance may rest on."""
+        if self.tumbles:
+            raise ValueError("the part tumbles on this side: no push function")
+        nu = np.asarray(nu, dtype=float)
+        K = self.n_stable
+        x = nu - tol.angle_deg
+        t_hi = np.floor((x - self.hi_end[0]) / 360.0)
+        lo = np.searchsorted(self.hi_end, x - 360.0 * t_hi, side="left") + K * t_hi.astype(np.int64)
+        y = nu + tol.angle_deg
+        t_lo = np.floor((y - self.lo_end[0]) / 360.0)
+        hi = np.searchsorted(self.lo_end, y - 360.0 * t_lo, side="right") - 1 + K * t_lo.astype(np.int64)
+        return lo, hi
+
+    def upper_lifted(self, L):
+        """The lowest ``lo_end`` above lifted basin ``L``: below it, only ``L`` or lower."""
+        L = np.asarray(L) + 1
+        K = self.n_stable
+        return self.lo_end[L % K] + 360.0 * (L // K)
+
+    def exit_spread(self, L):
+        """How far the normal of lifted edge ``L`` may turn (degrees)."""
+        return self.spread[np.asarray(L) % self.n_stable]
+
+    def critical_points(self) -> np.ndarray:
+        """Where the index changes: every outer basin end."""
+        return np.concatenate([self.lo_end, self.hi_end])
+
+
+def _margin_intervals(pf: PushFunction, b: OutlineBounds):
+    sp_plus = b.eta_spread + b.psi_spread
+    sp_minus = b.eta_spread + np.roll(b.psi_spread, -1)
+    return pf.d_plus - sp_plus, pf.d_plus + sp_plus, pf.d_minus - sp_minus, pf.d_minus + sp_minus
+
+
+def _outer_basin(j: int, m: int, bp, a, dm_lo, dp_lo) -> tuple[float, float]:
+    """Outer basin of hull edge ``j``: lowest lower breakpoint, highest upper one (lifted).
+
+    For one outline the breakpoint below a stable edge ``j`` sits at the first
+    vertex ``i <= j`` (counting down) with ``d_minus[i-1] > 1e-9``, the one above
+    at the first ``i >= j+1`` with ``d_plus[i] > 1e-9`` (the edges between are
+    unstable and drain into ``j``). Every vertex the walk may stop at, for some
+    outline, is a candidate; the walk ends at the first vertex where it stops for
+    all of them (a certainly stable edge ends it within one turn).
+    """
+
+    def at(i):  # lifted breakpoint position of vertex i, and its spread
+        return bp[i % m] + 360.0 * (i // m), a[i % m]
+
+    i = j
+    b0, s0 = at(i)
+    low = b0 - s0
+    while dm_lo[(i - 1) % m] <= tol.angle_deg and i > j - m:
+        i -= 1
+        b0, s0 = at(i)
+        low = min(low, b0 - s0)
+    i = j + 1
+    b0, s0 = at(i)
+    high = b0 + s0
+    while dp_lo[i % m] <= tol.angle_deg and i < j + 1 + m:
+        i += 1
+        b0, s0 = at(i)
+        high = max(high, b0 + s0)
+    return low, high
+
+
+def _envelope(lo, hi):
+    """Make ``lo`` / ``hi`` non-decreasing on the lifted circle by lowering ``lo`` and raising ``hi``."""
+    K = len(lo)
+    lo2 = np.concatenate([lo, lo + 360.0])
+    hi2 = np.concatenate([hi - 360.0, hi])
+    lo_env = np.array([lo2[L:L + K].min() for L in range(K)])
+    hi_env = np.array([hi2[L + 1:L + K + 1].max() for L in range(K)])
+    return lo_env, hi_env
+
+
+def tolerant_push_function(part, side: int, mu: float) -> TolerantPushFunction:
+    """The push function of ``side`` that holds for every outline within ``part.outline_tol``.
+
+    A side with no *certainly* stable edge counts as tumbling (some outline
+    might tumble). See the module docstring for what is exact and what is
+    conservative.
+    """
+    pf = nominal_push_function(part, side, mu)
+    b = outline_bounds(part)
+    g = part.geometry
+    m, s = g.m, g.symmetry
+    dp_lo, dp_hi, dm_lo, dm_hi = _margin_intervals(pf, b)
+    t = tol.angle_deg
+    certain = (dp_lo > t) & (dm_lo > t)
+    possible = (dp_hi > t) & (dm_hi > t)
+    uncertain = tuple(int(j) for j in np.flatnonzero(possible & ~certain))
+    extra = dict(uncertain=uncertain, bounds=b)
+    if not certain.any():
+        empty = _ro([])
+        return TolerantPushFunction(side, float(mu), 360.0 / s, _ro([], int), empty, empty, pf.d_plus, pf.d_minus,
+                                    lo_end=empty, hi_end=empty, spread=empty, **extra)
+    bp = np.asarray(g.psi) - side * friction_angle(mu)
+    edges = np.flatnonzero(possible)
+    ends = np.array([_outer_basin(int(j), m, bp, b.psi_spread, dm_lo, dp_lo) for j in edges])
+    lo_end, hi_end = _envelope(ends[:, 0], ends[:, 1])
+    eta = np.asarray(g.eta)[edges]
+    shift = np.floor((lo_end[0] - 0.0) / 360.0) * 360.0  # lo_end[0] into [0, 360)
+    lo_end, hi_end, eta = lo_end - shift, hi_end - shift, eta - shift
+    certain_lo = np.append(np.concatenate([[hi_end[-1] - 360.0], hi_end[:-1]]), hi_end[-1])
+    return TolerantPushFunction(side, float(mu), 360.0 / s, _ro(edges, int), _ro(eta), _ro(certain_lo),
+                                pf.d_plus, pf.d_minus, lo_end=_ro(lo_end), hi_end=_ro(hi_end),
+                                spread=_ro(b.eta_spread[edges]), **extra)
