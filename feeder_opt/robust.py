@@ -44,7 +44,7 @@ from .geometry.angles import wrap180
 from .geometry.polygon import make_part, normal_asymmetry_deg
 from .mechanics.exits import trailing_exterior
 from .mechanics.push import friction_angle, push_function
-from .search.design import FeederDesign, Fence, design_from_fences, shortest_feeders
+from .search.design import FeederDesign, Fence, as_made, design_from_fences, shortest_feeders
 from .search.verify import edge_sets, verify_design
 
 __all__ = ["Uncertainty", "RobustResult", "cell_key", "class_polytope", "tune_robustness", "most_robust_feeder"]
@@ -242,7 +242,10 @@ def class_polytope(design: FeederDesign, unc: Uncertainty | None = None) -> Clas
     fences = design.angles
     k = len(fences)
     sig = [1 if g > 0 else -1 for g in fences]
-    flips = [_stability_flip(part, s, mu, unc) for s in (1, -1)]
+    if part.outline_tol > 0 and (unc.friction_range is not None or unc.com_radius > 0):
+        raise ValueError("with an outline tolerance, give the centre of mass's radius as the model's "
+                         "outline_com_radius; a friction range is not supported with it yet")
+    flips = [_stability_flip(part, s, mu, unc) for s in (1, -1)] if part.outline_tol <= 0 else []
     rows, rhs, names, robust = [], [], [], []
 
     def add(coef: dict, bound: float, name: str, err: bool = True):
@@ -270,9 +273,15 @@ def class_polytope(design: FeederDesign, unc: Uncertainty | None = None) -> Clas
     for i, e, tag, coef, const, L in _ends(part, model, fences, sets, pfs):
         pf_next = pfs[sig[i + 1]]
         lower, upper = _basin_bounds(part, pf_next, L, unc)
+        c_lo = c_hi = const
+        if part.outline_tol > 0:  # the part as made: the end spreads, its image may be a run
+            from .mechanics.tolerance import end_rows
+
+            nu = const + sum(c * abs(fences[j]) for j, c in coef.items())
+            c_lo, lower, c_hi, upper = end_rows(pfs[sig[i]], pf_next, e, nu, const)
         name = f"fence {i + 1}->{i + 2}: edge {e} end {tag} in basin of edge {pf_next.edges[L % pf_next.n_stable]}"
-        add(dict(coef), upper - const, name + " (upper)")
-        add({j: -c for j, c in coef.items()}, const - lower, name + " (lower)")
+        add(dict(coef), upper - c_hi, name + " (upper)")
+        add({j: -c for j, c in coef.items()}, c_lo - lower, name + " (lower)")
     return ClassPolytope(A=np.array(rows), b=np.array(rhs), names=tuple(names), sides=tuple(sig),
                          robust=np.array(robust), not_robust="; ".join(f for f in flips if f))
 
@@ -444,6 +453,7 @@ def most_robust_feeder(part, model, uncertainty: Uncertainty | None = None, *, c
     n_designs : int
     capped : bool
     """
+    part = as_made(part, model)
     designs, capped = shortest_feeders(part, model, cap=cap, key=lambda f: cell_key(part, model, f))
     if not designs[0].feasible:
         return tune_robustness(designs[0], uncertainty), 0, False

@@ -349,3 +349,24 @@ def tolerant_push_function(part, side: int, mu: float) -> TolerantPushFunction:
     return TolerantPushFunction(side, float(mu), 360.0 / s, _ro(edges, int), _ro(eta), _ro(certain_lo),
                                 pf.d_plus, pf.d_minus, lo_end=_ro(lo_end), hi_end=_ro(hi_end),
                                 spread=_ro(b.eta_spread[edges]), **extra)
+
+
+def end_rows(pf: PushFunction, pf_next: PushFunction, hull_edge: int, nu: float, const: float):
+    """Robust-tuning rows for one arc end of a part as made (see :func:`feeder_opt.robust.class_polytope`).
+
+    The end, at ``nu`` for the current angles, lies within ``nu +- e`` for every
+    outline (``e`` the spread of ``hull_edge``'s normal). Its image stays within
+    the run it reaches now, ``[lo, hi]``, as long as ``nu - e`` stays above the
+    highest outer end of the basins below ``lo`` and ``nu + e`` below the
+    lowest outer start of the basins above ``hi``: the image can only shrink,
+    so the design still orients the part.
+
+    Returns
+    -------
+    const_lo, lower, const_hi, upper : float
+        Rows ``const_lo + a.x >= lower`` and ``const_hi + a.x <= upper``.
+    """
+    e = float(pf.spread[int(np.flatnonzero(pf.edges == hull_edge)[0])]) if pf.spread is not None else 0.0
+    lo = int(pf_next.index(nu - e)[0])
+    hi = int(pf_next.index(nu + e)[1])
+    return const - e, float(pf_next.lower_lifted(lo)), const + e, float(pf_next.upper_lifted(hi))
