@@ -17,7 +17,7 @@ from ..batch import default_workers, find_part_files, run_batch, summary_lines
 from ..io.parts import SUPPORTED_SUFFIXES
 from ..mechanics.exits import EXIT_MODELS
 from . import EXIT_INVALID, EXIT_OK, exit_with, report_errors
-from .design import build_model, build_uncertainty, robust_options
+from .design import as_made_model, build_model, build_uncertainty, outline_tol_option, robust_options
 from .options import (angle_step_option, angles_option, compose, friction_option, max_fences_option,
                       suffix_callback, symmetry_tol_option)
 
@@ -97,12 +97,13 @@ def _sigterm_interrupts():
                 type=click.Path(exists=True, path_type=str))
 @batch_options()
 @_model_options()
+@outline_tol_option()
 @robust_options()
 @click.option("--checkpoint-seconds", "checkpoint_seconds", type=click.FloatRange(min=0), default=2.0,
               hidden=True, help="Rewrite --out at least this often (seconds).")
 @report_errors
 def command(paths, out, workers, resume, reports, friction, angles, angle_step, exit_model, max_fences,
-            symmetry_tol, time_limit, robust, friction_range, com_radius, prefer, cap, checkpoint_seconds):
+            symmetry_tol, time_limit, outline_tol, robust, friction_range, com_radius, prefer, cap, checkpoint_seconds):
     """Design every part file under PATH... (folders are searched recursively).
 
     One record per part and exit model, in path order: the design JSON plus
@@ -121,7 +122,8 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
         raise click.UsageError("--resume needs --out FILE")
     model = build_model(friction, angles, angle_step, "band" if exit_model == "all" else exit_model,
                         max_fences, time_limit)
-    unc = build_uncertainty(friction_range, com_radius, prefer) if robust else None
+    model = as_made_model(model, outline_tol, com_radius, friction_range)
+    unc = build_uncertainty(friction_range, 0.0 if outline_tol else com_radius, prefer) if robust else None
     if not find_part_files(paths):
         suffixes = ", ".join(SUPPORTED_SUFFIXES)
         raise click.UsageError(f"no part files ({suffixes}) under {' '.join(paths)}")

@@ -9,6 +9,7 @@ from rich.console import Console
 from rich.table import Table
 
 from ..analysis import part_notes
+from ..design_notes import knife_edge_notes, tolerance_notes
 from ..io.design_json import design_to_json
 from ..io.jsonout import write_json_atomic
 from ..io.parts import read_part
@@ -17,7 +18,8 @@ from ..search.design import other_exit_results
 from . import EXIT_NO_FEEDER, exit_with, report_errors
 from .options import AngleRange, compose, design_options, json_option, report_option, symmetry_tol_option
 
-__all__ = ["command", "robust_options", "build_model", "build_uncertainty", "alternatives_line", "run_design"]
+__all__ = ["command", "robust_options", "build_model", "build_uncertainty", "alternatives_line", "run_design",
+           "outline_tol_option", "as_made_model"]
 
 EXIT_NAMES = {"band": "straight-fence", "belt": "curved-tail", "fence": "idealised"}
 EXIT_PHRASES = {"band": "with straight fences", "belt": "with curved tails", "fence": "idealised"}
@@ -49,7 +51,8 @@ def robust_options():
         click.option("--friction-range", "friction_range", type=FrictionRange(), default=None,
                      help="With --robust: the design must hold for every friction in LO:HI."),
         click.option("--com-radius", "com_radius", type=click.FloatRange(min=0), default=0.0, show_default=True,
-                     metavar="R", help="With --robust: ... and every centre of mass within R (part units)."),
+                     metavar="R", help="With --robust: ... and every centre of mass within R (part units). "
+                     "With --outline-tol: the centre of mass within R instead of moving with the outline."),
         click.option("--prefer", "prefer", type=click.Choice(["margin", "near", "steep"]), default="margin",
                      show_default=True, help="With --robust: maximise the margin (LP), or trade it against "
                      "staying near the grid angles or steeper fences (QP, OSQP)."),
@@ -61,6 +64,26 @@ def robust_options():
 def build_model(friction, angles, angle_step, exit_model, max_fences, time_limit) -> FeederModel:
     return FeederModel(friction=friction, angle_min=angles[0], angle_max=angles[1], angle_step=angle_step,
                        exit=exit_model, max_fences=max_fences, time_limit=time_limit)
+
+
+def outline_tol_option():
+    """``--outline-tol D``: the part as made, every hull vertex within D of the drawing (part units)."""
+    return click.option(
+        "--outline-tol", "outline_tol", type=click.FloatRange(min=0), default=0.0, show_default=True, metavar="D",
+        help="Design for the part as made: every hull vertex anywhere within D (part units; give the "
+             "drawing's general tolerance) of where it is drawn, the centre of mass moving with the outline "
+             "(or within --com-radius).")
+
+
+def as_made_model(model: FeederModel, outline_tol: float, com_radius: float, friction_range) -> FeederModel:
+    """``model`` with ``--outline-tol`` (``--com-radius`` then bounds the centre of mass, when given)."""
+    if not outline_tol:
+        return model
+    if friction_range is not None:
+        raise click.UsageError("--friction-range cannot be combined with --outline-tol yet")
+    ctx = click.get_current_context()
+    given = ctx.get_parameter_source("com_radius") is not click.core.ParameterSource.DEFAULT
+    return model.replace(outline_tol=outline_tol, outline_com_radius=com_radius if given else None)
 
 
 def build_uncertainty(friction_range, com_radius, prefer):
@@ -120,6 +143,8 @@ def render_design(design, console: Console, robust=None, n_designs=None, capped=
                       f"the feeder delivers {p.symmetry // p.part_symmetry} poses a robot can tell apart")
     for note in part_notes(p):
         console.print(f"note: {note} (a shorter feeder may exist)")
+    for note in knife_edge_notes(design) + tolerance_notes(design):
+        console.print(f"note: {note}")
     if robust is not None:
         line = f"robust: {robust.status}"
         if robust.margin_deg is not None:
@@ -150,11 +175,12 @@ def run_design(part, model, *, robust=False, uncertainty=None, cap=50):
 @click.argument("part", metavar="PART")
 @design_options()
 @symmetry_tol_option()
+@outline_tol_option()
 @robust_options()
 @json_option()
 @report_option()
 @report_errors
-def command(part, friction, angles, angle_step, exit_model, max_fences, time_limit, symmetry_tol,
+def command(part, friction, angles, angle_step, exit_model, max_fences, time_limit, symmetry_tol, outline_tol,
             robust, friction_range, com_radius, prefer, cap, json_out, report_out):
     """The shortest fence feeder for PART (MODEL.md), verified by simulation.
 
@@ -162,8 +188,9 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
     --max-fences (the JSON then says "feasible": false).
     """
     p = read_part(part, symmetry_tol=symmetry_tol)
-    model = build_model(friction, angles, angle_step, exit_model, max_fences, time_limit)
-    unc = build_uncertainty(friction_range, com_radius, prefer) if robust else None
+    model = as_made_model(build_model(friction, angles, angle_step, exit_model, max_fences, time_limit),
+                          outline_tol, com_radius, friction_range)
+    unc = build_uncertainty(friction_range, 0.0 if outline_tol else com_radius, prefer) if robust else None
     design, rres, n, capped = run_design(p, model, robust=robust, uncertainty=unc, cap=cap)
     if json_out is not None:
         write_json_atomic(json_out, design_to_json(design, robust=rres))
@@ -176,7 +203,7 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
                       width=None if sys.stdout.isatty() else 120)
     if not design.feasible:
         msg = alternatives_line(p, model)
-        if not design.reason.startswith("no feeder with"):
+        if not design.reason.startswith("no feeder with") or design.part.outline_tol > 0:
             msg += f" ({design.reason})"
         for note in part_notes(p):
             msg += f"; note: {note}"

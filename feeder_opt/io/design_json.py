@@ -8,7 +8,7 @@ can tell apart when the part is less symmetric than its hull).
 
 from __future__ import annotations
 
-from ..analysis import part_notes
+from ..design_notes import design_notes
 from ..geometry.angles import wrap360
 from ..mechanics.push import push_function
 
@@ -40,7 +40,9 @@ def design_to_json(design, *, robust=None) -> dict:
 
     ``robust`` is an optional :class:`~feeder_opt.robust.RobustResult` whose
     summary is added under ``"robust"``. ``"notes"`` (added to the contract)
-    lists :func:`~feeder_opt.analysis.part_notes`.
+    lists :func:`~feeder_opt.design_notes.design_notes`; a design for a part
+    as made adds ``final.normal_spread_deg``, how far its final edge's normal
+    may turn within the outline tolerance.
     """
     from .jsonout import part_json
 
@@ -56,7 +58,7 @@ def design_to_json(design, *, robust=None) -> dict:
         "stats": {"states": int(design.states), "expanded": int(design.expanded),
                   "seconds": round(float(design.seconds), 6)},
         "poses": part.symmetry // part.part_symmetry,
-        "notes": part_notes(part),
+        "notes": design_notes(design),
     }
     if design.feasible:
         out["fences"] = [_fence_json(i + 1, f, e, part, model.friction)
@@ -68,6 +70,10 @@ def design_to_json(design, *, robust=None) -> dict:
             "hull_edge": int(design.final_edge),
             "clean_exit": bool(design.final_clean_exit),
         }
+        if part.outline_tol > 0:
+            from ..mechanics.tolerance import outline_bounds
+
+            out["final"]["normal_spread_deg"] = float(outline_bounds(part).eta_spread[design.final_edge])
     else:
         out["reason"] = design.reason
     if robust is not None:

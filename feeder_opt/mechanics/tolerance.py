@@ -370,3 +370,20 @@ def end_rows(pf: PushFunction, pf_next: PushFunction, hull_edge: int, nu: float,
     lo = int(pf_next.index(nu - e)[0])
     hi = int(pf_next.index(nu + e)[1])
     return const - e, float(pf_next.lower_lifted(lo)), const + e, float(pf_next.upper_lifted(hi))
+
+
+def tolerance_summary(part, mu: float) -> str:
+    """``0.05 mm of the drawing (centre of mass within ...): hull edge 0 (...)-(...) may or may not be stable on ...``."""
+    b = outline_bounds(part)
+    com = "moving with the outline" if b.com_derived else "as given"
+    text = f"{b.outline_tol:g} {part.units} of the drawing (centre of mass within {b.com_radius:.3g} {part.units}, {com})"
+    sides: dict[int, list[str]] = {}
+    for side in (1, -1):
+        for j in tolerant_push_function(part, side, mu).uncertain:
+            sides.setdefault(j, []).append("left" if side > 0 else "right")
+    if not sides:
+        return text + "; every stable edge stays stable there"
+    hull = part.hull
+    bits = [f"hull edge {j} ({hull[j][0]:.6g}, {hull[j][1]:.6g})-({hull[(j + 1) % len(hull)][0]:.6g}, "
+            f"{hull[(j + 1) % len(hull)][1]:.6g}) on {' and '.join(s)} fences" for j, s in sorted(sides.items())]
+    return text + "; the stability of " + "; ".join(bits) + " depends on the outline, so no fence may rely on it"

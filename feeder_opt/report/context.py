@@ -22,6 +22,7 @@ import re
 from ..constants import tol
 from ..geometry.angles import wrap360
 from ..analysis import part_notes
+from ..design_notes import knife_edge_notes, tolerance_notes
 from ..mechanics.push import friction_angle, push_function
 from ..search.design import other_exit_results
 from .layout import MARGIN_DEG, slide_length, fence_lengths
@@ -82,7 +83,7 @@ def _part_info(design, pfs) -> dict:
             "" if p.symmetry_tol == tol.symmetry_rel else
             f" (found with --symmetry-tol {p.symmetry_tol:g}; the hull is symmetrised)"),
         "stable_left": sides["left"], "stable_right": sides["right"], "poses": poses,
-        "notes": part_notes(p),
+        "notes": part_notes(p) + tolerance_notes(design),
     }
 
 
@@ -166,10 +167,13 @@ def _verdict(design) -> dict:
         reason = design.reason or "no feeder within the depth limit"
         return {"ok": False, "headline": "No feeder", "detail": reason[0].upper() + reason[1:] + "."}
     angles = ", ".join(f"{a:+.2f}°" for a in design.angles)
-    return {"ok": True, "headline": f"{design.n_fences}-fence feeder",
+    knives = knife_edge_notes(design)  # no plain green "Verified" for a design leaning on a knife edge
+    return {"ok": True, "headline": f"{design.n_fences}-fence feeder", "warn": bool(knives),
+            "knife_edges": [k[0].upper() + k[1:] + "." for k in knives],
             "detail": f"Fences {angles}; the part ends resting on the last fence at "
                       f"θF = {_deg(design.final_orientation, 2)}, whatever its orientation on arrival. "
-                      "Verified by dense simulation."}
+                      + ("Verified by dense simulation for the part exactly as drawn only." if knives else
+                         "Verified by dense simulation.")}
 
 
 def report_context(design, robust=None, *, figures=(), origin: str | None = None) -> dict:

@@ -101,6 +101,15 @@ class FeederDesign:
 
 
 def _reason(T: Transitions, model: FeederModel) -> str:
+    reason = _reason_as_drawn(T, model)
+    if T.part.outline_tol > 0:  # the part as made: say which edges the tolerance made unusable
+        from ..mechanics.tolerance import tolerance_summary
+
+        reason += f" that holds for every outline within {tolerance_summary(T.part, model.friction)}"
+    return reason
+
+
+def _reason_as_drawn(T: Transitions, model: FeederModel) -> str:
     left, right = T.sides[1], T.sides[-1]
     mu = model.friction
     if left.pf.tumbles and right.pf.tumbles:

@@ -1,0 +1,104 @@
+"""What a designer must read beside a design: knife edges it leans on, the outline tolerance it holds for.
+
+:func:`design_notes` is what ``design`` prints as ``note:`` lines, what the
+design JSON's ``"notes"`` and batch records list, and what the report shows
+(a design with a knife-edge note gets no plain green "Verified" box).
+
+A design **depends on a knife edge** (MODEL.md section 8: a stability test
+that passes or fails by less than ``tol.knife_edge_deg``) when one of its
+fences is on the knife edge's side and that fence's edge set holds an edge
+whose basin the flip would change: the knife edge itself when it is stable,
+else the stable edge(s) whose basin holds its normal (a flip to stable carves
+its basin out of theirs). A knife edge elsewhere changes no edge set of the
+design.
+
+Examples
+--------
+>>> from feeder_opt.geometry.polygon import make_part
+>>> from feeder_opt.search import FeederModel, shortest_feeder
+>>> quad = make_part([[0, 0], [5, 0], [4, 2], [1, 3]], name="quad")
+>>> d = shortest_feeder(quad, FeederModel(friction=0.0, angle_min=5, angle_max=85))
+>>> [n[:58] for n in knife_edge_notes(d)]
+['the design depends on a knife edge on right and left fences']
+>>> rect = make_part([[0, 0], [2, 0], [2, 1], [0, 1]])
+>>> knife_edge_notes(shortest_feeder(rect, FeederModel(friction=0.0)))
+[]
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .analysis import _knife_edges, part_notes
+from .mechanics.push import nominal_push_function, side_name
+
+__all__ = ["design_notes", "knife_edge_notes", "tolerance_notes", "depends_on_knife_edge"]
+
+
+def _affected_edges(pf, hull_edge: int, eta: float) -> set[int]:
+    """Hull edges of ``pf`` whose basins change when ``hull_edge`` flips stability."""
+    if hull_edge in set(pf.edges.tolist()):
+        return {hull_edge}
+    lo, hi = pf.index(eta)
+    return {int(e) for e in pf.edge_of(np.arange(int(lo), int(hi) + 1))}
+
+
+def depends_on_knife_edge(design) -> list:
+    """The :class:`~feeder_opt.analysis.KnifeEdge` s the design's edge sets rest on (see the module docstring)."""
+    if not design.feasible or design.part.outline_tol > 0:
+        return []
+    part, mu = design.part, design.model.friction
+    found = []
+    for side in (-1, 1):
+        sets = [set(s) for g, s in zip(design.angles, design.edge_sets) if (g > 0) == (side > 0)]
+        if not sets:
+            continue
+        pf = nominal_push_function(part, side, mu)
+        if pf.tumbles:
+            continue
+        for k in _knife_edges(part, pf):
+            hit = _affected_edges(pf, k.hull_edge, float(part.geometry.eta[k.hull_edge]))
+            if any(hit & s for s in sets) and all(k.hull_edge != f.hull_edge or k.side != f.side for f in found):
+                found.append(k)
+    return found
+
+
+def knife_edge_notes(design) -> list[str]:
+    """One sentence per knife edge the design depends on: which edge, how close, what to do."""
+    part = design.part
+    out = []
+    knives = depends_on_knife_edge(design)
+    for k in knives:
+        twin = [o for o in knives if o.hull_edge == k.hull_edge and o.side != k.side]
+        if twin and k.side > 0:
+            continue  # said once for both sides (with mu = 0 they agree)
+        sides = f"{side_name(k.side)} and {side_name(-k.side)}" if twin else side_name(k.side)
+        g = part.geometry
+        a, b = part.hull[k.hull_edge], part.hull[(k.hull_edge + 1) % len(part.hull)]
+        how = ("exactly at its stability threshold" if k.margin_deg == 0 else
+               f"{'stable' if k.margin_deg > 0 else 'unstable'} by only {abs(k.margin_deg):.2g} degrees")
+        dist = float(g.rho[k.vertex]) * math.sin(math.radians(abs(k.margin_deg)))
+        out.append(
+            f"the design depends on a knife edge on {sides} fences: hull edge {k.hull_edge} "
+            f"({a[0]:.6g}, {a[1]:.6g})-({b[0]:.6g}, {b[1]:.6g}) is {how} "
+            f"(the fence force passes {dist:.2g} {part.units} from vertex "
+            f"({part.hull[k.vertex][0]:.6g}, {part.hull[k.vertex][1]:.6g})), so a part made slightly off the "
+            f"drawing may end on another edge; design with --outline-tol (the drawing's general tolerance)")
+    return out
+
+
+def tolerance_notes(design) -> list[str]:
+    """For a part as made: the tolerance the design holds for, and the edges it had to avoid."""
+    part = design.part
+    if part.outline_tol <= 0:
+        return []
+    from .mechanics.tolerance import tolerance_summary
+
+    return [f"designed for the part as made, every outline within {tolerance_summary(part, design.model.friction)}"]
+
+
+def design_notes(design) -> list[str]:
+    """Every note for ``design``: the part's own (:func:`~feeder_opt.analysis.part_notes`), then knife edges and tolerance."""
+    return part_notes(design.part) + knife_edge_notes(design) + tolerance_notes(design)
