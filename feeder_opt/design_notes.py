@@ -18,7 +18,7 @@ Examples
 >>> from feeder_opt.search import FeederModel, shortest_feeder
 >>> quad = make_part([[0, 0], [5, 0], [4, 2], [1, 3]], name="quad")
 >>> d = shortest_feeder(quad, FeederModel(friction=0.0, angle_min=5, angle_max=85))
->>> [n[:58] for n in knife_edge_notes(d)]
+>>> [n[:59] for n in knife_edge_notes(d)]
 ['the design depends on a knife edge on right and left fences']
 >>> rect = make_part([[0, 0], [2, 0], [2, 1], [0, 1]])
 >>> knife_edge_notes(shortest_feeder(rect, FeederModel(friction=0.0)))
