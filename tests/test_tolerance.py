@@ -16,7 +16,7 @@ import sys
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from hypothesis import assume, given, settings
+from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
 
 from feeder_opt import make_part
@@ -175,6 +175,7 @@ def test_random_parts_as_made_are_oriented(part, exit, mu, rel, seed):
         d = shortest_feeder(part, model)
     except InvalidPartError:
         assume(False)  # the tolerance could change the hull: rejected, tested below
+    event(f"feasible: {d.feasible}")
     if d.feasible:
         check_as_made(d, 25, np.random.default_rng(seed))
         nominal = shortest_feeder(part, model.replace(outline_tol=0.0))
