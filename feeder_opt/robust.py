@@ -242,10 +242,15 @@ def class_polytope(design: FeederDesign, unc: Uncertainty | None = None) -> Clas
     fences = design.angles
     k = len(fences)
     sig = [1 if g > 0 else -1 for g in fences]
-    if part.outline_tol > 0 and (unc.friction_range is not None or unc.com_radius > 0):
-        raise ValueError("with an outline tolerance, give the centre of mass's radius as the model's "
-                         "outline_com_radius; a friction range is not supported with it yet")
-    flips = [_stability_flip(part, s, mu, unc) for s in (1, -1)] if part.outline_tol <= 0 else []
+    if part.outline_tol > 0:  # the part as made: its push functions hold every outline already
+        from .mechanics.tolerance import friction_flip
+
+        if unc.com_radius > 0:
+            raise ValueError("with an outline tolerance, give the centre of mass's radius as the model's "
+                             "outline_com_radius")
+        flips = [friction_flip(part, s, mu, unc.friction_range) for s in (1, -1)] if unc.friction_range else []
+    else:
+        flips = [_stability_flip(part, s, mu, unc) for s in (1, -1)]
     rows, rhs, names, robust = [], [], [], []
 
     def add(coef: dict, bound: float, name: str, err: bool = True):
@@ -279,6 +284,8 @@ def class_polytope(design: FeederDesign, unc: Uncertainty | None = None) -> Clas
 
             nu = const + sum(c * abs(fences[j]) for j, c in coef.items())
             c_lo, lower, c_hi, upper = end_rows(pfs[sig[i]], pf_next, e, nu, const)
+            _, down, up = _spreads(part, pf_next.side, mu, unc)  # friction moves every end at once
+            lower, upper = lower + down, upper - up
         name = f"fence {i + 1}->{i + 2}: edge {e} end {tag} in basin of edge {pf_next.edges[L % pf_next.n_stable]}"
         add(dict(coef), upper - c_hi, name + " (upper)")
         add({j: -c for j, c in coef.items()}, c_lo - lower, name + " (lower)")

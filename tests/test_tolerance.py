@@ -203,6 +203,30 @@ def test_robust_margin_holds_for_the_part_as_made():
         verify_design(q, 0.0, "fence", fences)
 
 
+@pytest.mark.slow
+@pytest.mark.solver
+def test_robust_with_friction_range_holds_for_the_part_as_made():
+    from feeder_opt.robust import Uncertainty, most_robust_feeder
+
+    model = FeederModel(friction=0.3, angle_min=5.0, angle_max=85.0, exit="fence", outline_tol=0.05)
+    best, _, _ = most_robust_feeder(read_part(QUAD), model, Uncertainty(friction_range=(0.25, 0.35)))
+    assert best.status == "optimal" and best.margin_deg > 1.0
+    rng = np.random.default_rng(9)
+    t = best.margin_deg * (1 - 1e-7)
+    for _ in range(150):
+        q = perturbed(best.design.part, 0.05, rng)
+        fences = [g + rng.uniform(-t, t) for g in best.design.angles]
+        verify_design(q, float(rng.uniform(0.25, 0.35)), "fence", fences)
+
+
+def test_friction_flip_is_reported():
+    from feeder_opt.mechanics.tolerance import friction_flip
+
+    p = make_part(RECTANGLE, outline_tol=0.001)  # short edges are stable below mu = 0.5 (MODEL.md section 8)
+    assert friction_flip(p, 1, 0.3, (0.25, 0.35)) == ""
+    assert "changes stability" in friction_flip(p, 1, 0.3, (0.3, 0.7))
+
+
 # ------------------------------------------------------------------ knife-edge notes
 
 
@@ -272,7 +296,6 @@ def test_cli_com_radius_bounds_the_centre_of_mass_with_outline_tol(tmp_path):
 @pytest.mark.parametrize("args, code, text", [
     (["--outline-tol", "-1"], 2, "outline-tol"),
     (["--outline-tol", "5"], 1, "error: "),
-    (["--outline-tol", "0.05", "--robust", "--friction-range", "0.1:0.2"], 2, "--friction-range cannot be combined"),
 ])
 def test_cli_outline_tol_errors(args, code, text):
     r = CliRunner().invoke(cli, ["design", QUAD, *args])

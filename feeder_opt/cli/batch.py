@@ -122,7 +122,7 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
         raise click.UsageError("--resume needs --out FILE")
     model = build_model(friction, angles, angle_step, "band" if exit_model == "all" else exit_model,
                         max_fences, time_limit)
-    model = as_made_model(model, outline_tol, com_radius, friction_range)
+    model = as_made_model(model, outline_tol, com_radius)
     unc = build_uncertainty(friction_range, 0.0 if outline_tol else com_radius, prefer) if robust else None
     if not find_part_files(paths):
         suffixes = ", ".join(SUPPORTED_SUFFIXES)

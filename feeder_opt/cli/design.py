@@ -75,12 +75,10 @@ def outline_tol_option():
              "(or within --com-radius).")
 
 
-def as_made_model(model: FeederModel, outline_tol: float, com_radius: float, friction_range) -> FeederModel:
+def as_made_model(model: FeederModel, outline_tol: float, com_radius: float) -> FeederModel:
     """``model`` with ``--outline-tol`` (``--com-radius`` then bounds the centre of mass, when given)."""
     if not outline_tol:
         return model
-    if friction_range is not None:
-        raise click.UsageError("--friction-range cannot be combined with --outline-tol yet")
     ctx = click.get_current_context()
     given = ctx.get_parameter_source("com_radius") is not click.core.ParameterSource.DEFAULT
     return model.replace(outline_tol=outline_tol, outline_com_radius=com_radius if given else None)
@@ -189,7 +187,7 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
     """
     p = read_part(part, symmetry_tol=symmetry_tol)
     model = as_made_model(build_model(friction, angles, angle_step, exit_model, max_fences, time_limit),
-                          outline_tol, com_radius, friction_range)
+                          outline_tol, com_radius)
     unc = build_uncertainty(friction_range, 0.0 if outline_tol else com_radius, prefer) if robust else None
     design, rres, n, capped = run_design(p, model, robust=robust, uncertainty=unc, cap=cap)
     if json_out is not None:

@@ -181,6 +181,11 @@ def _check_hull(part, D: float, R: float, rho, lengths, ext_lo) -> None:
                                f"outside the hull (it lies {inside:.4g} inside)")
 
 
+def _cache(part) -> dict:
+    """Per-part memo (a part is immutable; its hull geometry is cached the same way)."""
+    return part.__dict__.setdefault("_as_made_cache", {})
+
+
 def outline_bounds(part) -> OutlineBounds:
     """The spreads of ``part.outline_tol`` (and ``part.outline_com_radius``), see the module docstring.
 
@@ -196,6 +201,13 @@ def outline_bounds(part) -> OutlineBounds:
         The tolerance could change the hull (a vertex leaving or joining it),
         move the centre of mass outside it, or exceed half an edge.
     """
+    memo = _cache(part)
+    if "bounds" not in memo:
+        memo["bounds"] = _outline_bounds(part)
+    return memo["bounds"]
+
+
+def _outline_bounds(part) -> OutlineBounds:
     D = float(part.outline_tol)
     given = part.outline_com_radius
     R = float(given) if given is not None else centroid_shift_bound(part, D)
@@ -324,6 +336,14 @@ def tolerant_push_function(part, side: int, mu: float) -> TolerantPushFunction:
     might tumble). See the module docstring for what is exact and what is
     conservative.
     """
+    memo = _cache(part)
+    key = (side, float(mu))
+    if key not in memo:
+        memo[key] = _tolerant_push_function(part, side, mu)
+    return memo[key]
+
+
+def _tolerant_push_function(part, side: int, mu: float) -> TolerantPushFunction:
     pf = nominal_push_function(part, side, mu)
     b = outline_bounds(part)
     g = part.geometry
@@ -387,3 +407,29 @@ def tolerance_summary(part, mu: float) -> str:
     bits = [f"hull edge {j} ({hull[j][0]:.6g}, {hull[j][1]:.6g})-({hull[(j + 1) % len(hull)][0]:.6g}, "
             f"{hull[(j + 1) % len(hull)][1]:.6g}) on {' and '.join(s)} fences" for j, s in sorted(sides.items())]
     return text + "; the stability of " + "; ".join(bits) + " depends on the outline, so no fence may rely on it"
+
+
+def friction_flip(part, side: int, mu: float, mu_range) -> str:
+    """Why the tolerant push function of ``side`` could change shape for a friction in ``mu_range`` ('' if not).
+
+    Friction moves every ``sigma*phi`` at once: ``d_plus`` up and ``d_minus``
+    down by the same amount, every breakpoint by its opposite. While no bound
+    of a stability-margin interval crosses MODEL.md's 1e-9 degrees, the
+    possible and certain edges and every walk of :func:`_outer_basin` stay the
+    same, so the whole map only shifts with the breakpoints (what
+    :mod:`feeder_opt.robust` adds to each basin end).
+    """
+    pf = nominal_push_function(part, side, mu)
+    phis = sorted(side * (friction_angle(m) - friction_angle(mu)) for m in mu_range)
+    t = tol.angle_deg
+    for name, (lo, hi), sign in (("d_plus", _margin_intervals(pf, outline_bounds(part))[0:2], 1),
+                                 ("d_minus", _margin_intervals(pf, outline_bounds(part))[2:4], -1)):
+        shift = sorted(sign * p for p in phis)
+        for bound in (lo, hi):
+            crosses = (bound + shift[0] <= t) & (bound + shift[1] > t)
+            if crosses.any():
+                j = int(np.flatnonzero(crosses)[0])
+                return (f"hull edge {j} of {'left' if side > 0 else 'right'} fences changes stability for some "
+                        f"outline inside the friction range ({name} bound {bound[j]:.4g} deg moves by "
+                        f"{shift[0]:.4g}..{shift[1]:.4g})")
+    return ""
