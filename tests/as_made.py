@@ -54,3 +54,15 @@ def check_as_made(design, n: int, rng, *, com_radius=None) -> int:
             off = abs(float(wrap180(got - design.final_eta)))
             assert off <= turn + 1e-6, f"final normal {got % 360:.4f}, design says {design.final_eta:.4f}"
     return n
+
+
+def check_robust_as_made(result, n: int, rng, mu_range=None) -> None:
+    """Verify a tuned design on ``n`` random outlines, each with every fence off by a random error within its margin
+    (and a random friction in ``mu_range``, when given)."""
+    design = result.design
+    t = result.margin_deg * (1 - 1e-7)
+    for _ in range(n):
+        q = perturbed(design.part, design.model.outline_tol, rng)
+        fences = [g + rng.uniform(-t, t) for g in design.angles]
+        mu = design.model.friction if mu_range is None else float(rng.uniform(*mu_range))
+        verify_design(q, mu, design.model.exit, fences)

@@ -28,10 +28,9 @@ from feeder_opt.io.parts import read_part
 from feeder_opt.mechanics.push import nominal_push_function, push_function
 from feeder_opt.mechanics.tolerance import centroid_shift_bound, outline_bounds
 from feeder_opt.search import FeederModel, shortest_feeder
-from feeder_opt.search.verify import verify_design
 
 sys.path.insert(0, os.path.dirname(__file__))
-from as_made import check_as_made, perturbed  # noqa: E402
+from as_made import check_as_made, check_robust_as_made, perturbed  # noqa: E402
 from conftest import MODELS, QUADRILATERAL, RECTANGLE  # noqa: E402
 from strategies import star_polygons  # noqa: E402
 
@@ -195,12 +194,7 @@ def test_robust_margin_holds_for_the_part_as_made():
 
     best, n, _ = most_robust_feeder(read_part(QUAD), FeederModel(exit="fence", outline_tol=0.05, **KNIFE))
     assert best.status == "optimal" and best.margin_deg > 0.5
-    rng = np.random.default_rng(4)
-    t = best.margin_deg * (1 - 1e-7)
-    for _ in range(150):
-        q = perturbed(best.design.part, 0.05, rng)
-        fences = [g + rng.uniform(-t, t) for g in best.design.angles]
-        verify_design(q, 0.0, "fence", fences)
+    check_robust_as_made(best, 150, np.random.default_rng(4))
 
 
 @pytest.mark.slow
@@ -211,12 +205,7 @@ def test_robust_with_friction_range_holds_for_the_part_as_made():
     model = FeederModel(friction=0.3, angle_min=5.0, angle_max=85.0, exit="fence", outline_tol=0.05)
     best, _, _ = most_robust_feeder(read_part(QUAD), model, Uncertainty(friction_range=(0.25, 0.35)))
     assert best.status == "optimal" and best.margin_deg > 1.0
-    rng = np.random.default_rng(9)
-    t = best.margin_deg * (1 - 1e-7)
-    for _ in range(150):
-        q = perturbed(best.design.part, 0.05, rng)
-        fences = [g + rng.uniform(-t, t) for g in best.design.angles]
-        verify_design(q, float(rng.uniform(0.25, 0.35)), "fence", fences)
+    check_robust_as_made(best, 150, np.random.default_rng(9), mu_range=(0.25, 0.35))
 
 
 def test_friction_flip_is_reported():
