@@ -94,7 +94,7 @@ def tolerance_notes(design) -> list[str]:
     part = design.part
     if part.outline_tol <= 0:
         return []
-    from .mechanics.tolerance import tolerance_summary
+    from .mechanics.tolerance_uses import tolerance_summary
 
     return [f"designed for the part as made, every outline within {tolerance_summary(part, design.model.friction)}"]
 

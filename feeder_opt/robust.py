@@ -243,7 +243,7 @@ def class_polytope(design: FeederDesign, unc: Uncertainty | None = None) -> Clas
     k = len(fences)
     sig = [1 if g > 0 else -1 for g in fences]
     if part.outline_tol > 0:  # the part as made: its push functions hold every outline already
-        from .mechanics.tolerance import friction_flip
+        from .mechanics.tolerance_uses import friction_flip
 
         if unc.com_radius > 0:
             raise ValueError("with an outline tolerance, give the centre of mass's radius as the model's "
@@ -280,7 +280,7 @@ def class_polytope(design: FeederDesign, unc: Uncertainty | None = None) -> Clas
         lower, upper = _basin_bounds(part, pf_next, L, unc)
         c_lo = c_hi = const
         if part.outline_tol > 0:  # the part as made: the end spreads, its image may be a run
-            from .mechanics.tolerance import end_rows
+            from .mechanics.tolerance_uses import end_rows
 
             nu = const + sum(c * abs(fences[j]) for j, c in coef.items())
             c_lo, lower, c_hi, upper = end_rows(pfs[sig[i]], pf_next, e, nu, const)

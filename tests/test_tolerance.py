@@ -209,7 +209,7 @@ def test_robust_with_friction_range_holds_for_the_part_as_made():
 
 
 def test_friction_flip_is_reported():
-    from feeder_opt.mechanics.tolerance import friction_flip
+    from feeder_opt.mechanics.tolerance_uses import friction_flip
 
     p = make_part(RECTANGLE, outline_tol=0.001)  # short edges are stable below mu = 0.5 (MODEL.md section 8)
     assert friction_flip(p, 1, 0.3, (0.25, 0.35)) == ""

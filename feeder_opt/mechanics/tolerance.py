@@ -54,7 +54,7 @@ from ..errors import InvalidPartError
 from .push import PushFunction, _ro, friction_angle, nominal_push_function
 
 __all__ = ["OutlineBounds", "TolerantPushFunction", "outline_bounds", "centroid_shift_bound",
-           "tolerant_push_function", "check_outline_tol"]
+           "tolerant_push_function", "check_outline_tol", "margin_intervals"]
 
 
 def check_outline_tol(value, com_radius=None) -> tuple[float, float | None]:
@@ -282,7 +282,8 @@ class TolerantPushFunction(PushFunction):
         return np.concatenate([self.lo_end, self.hi_end])
 
 
-def _margin_intervals(pf: PushFunction, b: OutlineBounds):
+def margin_intervals(pf: PushFunction, b: OutlineBounds):
+    """``(d_plus_lo, d_plus_hi, d_minus_lo, d_minus_hi)`` of every hull edge over the tolerance."""
     sp_plus = b.eta_spread + b.psi_spread
     sp_minus = b.eta_spread + np.roll(b.psi_spread, -1)
     return pf.d_plus - sp_plus, pf.d_plus + sp_plus, pf.d_minus - sp_minus, pf.d_minus + sp_minus
@@ -348,7 +349,7 @@ def _tolerant_push_function(part, side: int, mu: float) -> TolerantPushFunction:
     b = outline_bounds(part)
     g = part.geometry
     m, s = g.m, g.symmetry
-    dp_lo, dp_hi, dm_lo, dm_hi = _margin_intervals(pf, b)
+    dp_lo, dp_hi, dm_lo, dm_hi = margin_intervals(pf, b)
     t = tol.angle_deg
     certain = (dp_lo > t) & (dm_lo > t)
     possible = (dp_hi > t) & (dm_hi > t)
@@ -369,67 +370,3 @@ def _tolerant_push_function(part, side: int, mu: float) -> TolerantPushFunction:
     return TolerantPushFunction(side, float(mu), 360.0 / s, _ro(edges, int), _ro(eta), _ro(certain_lo),
                                 pf.d_plus, pf.d_minus, lo_end=_ro(lo_end), hi_end=_ro(hi_end),
                                 spread=_ro(b.eta_spread[edges]), **extra)
-
-
-def end_rows(pf: PushFunction, pf_next: PushFunction, hull_edge: int, nu: float, const: float):
-    """Robust-tuning rows for one arc end of a part as made (see :func:`feeder_opt.robust.class_polytope`).
-
-    The end, at ``nu`` for the current angles, lies within ``nu +- e`` for every
-    outline (``e`` the spread of ``hull_edge``'s normal). Its image stays within
-    the run it reaches now, ``[lo, hi]``, as long as ``nu - e`` stays above the
-    highest outer end of the basins below ``lo`` and ``nu + e`` below the
-    lowest outer start of the basins above ``hi``: the image can only shrink,
-    so the design still orients the part.
-
-    Returns
-    -------
-    const_lo, lower, const_hi, upper : float
-        Rows ``const_lo + a.x >= lower`` and ``const_hi + a.x <= upper``.
-    """
-    e = float(pf.spread[int(np.flatnonzero(pf.edges == hull_edge)[0])]) if pf.spread is not None else 0.0
-    lo = int(pf_next.index(nu - e)[0])
-    hi = int(pf_next.index(nu + e)[1])
-    return const - e, float(pf_next.lower_lifted(lo)), const + e, float(pf_next.upper_lifted(hi))
-
-
-def tolerance_summary(part, mu: float) -> str:
-    """``0.05 mm of the drawing (centre of mass within ...): hull edge 0 (...)-(...) may or may not be stable on ...``."""
-    b = outline_bounds(part)
-    com = "moving with the outline" if b.com_derived else "as given"
-    text = f"{b.outline_tol:g} {part.units} of the drawing (centre of mass within {b.com_radius:.3g} {part.units}, {com})"
-    sides: dict[int, list[str]] = {}
-    for side in (1, -1):
-        for j in tolerant_push_function(part, side, mu).uncertain:
-            sides.setdefault(j, []).append("left" if side > 0 else "right")
-    if not sides:
-        return text + "; every stable edge stays stable there"
-    hull = part.hull
-    bits = [f"hull edge {j} ({hull[j][0]:.6g}, {hull[j][1]:.6g})-({hull[(j + 1) % len(hull)][0]:.6g}, "
-            f"{hull[(j + 1) % len(hull)][1]:.6g}) on {' and '.join(s)} fences" for j, s in sorted(sides.items())]
-    return text + "; the stability of " + "; ".join(bits) + " depends on the outline, so no fence may rely on it"
-
-
-def friction_flip(part, side: int, mu: float, mu_range) -> str:
-    """Why the tolerant push function of ``side`` could change shape for a friction in ``mu_range`` ('' if not).
-
-    Friction moves every ``sigma*phi`` at once: ``d_plus`` up and ``d_minus``
-    down by the same amount, every breakpoint by its opposite. While no bound
-    of a stability-margin interval crosses MODEL.md's 1e-9 degrees, the
-    possible and certain edges and every walk of :func:`_outer_basin` stay the
-    same, so the whole map only shifts with the breakpoints (what
-    :mod:`feeder_opt.robust` adds to each basin end).
-    """
-    pf = nominal_push_function(part, side, mu)
-    phis = sorted(side * (friction_angle(m) - friction_angle(mu)) for m in mu_range)
-    t = tol.angle_deg
-    for name, (lo, hi), sign in (("d_plus", _margin_intervals(pf, outline_bounds(part))[0:2], 1),
-                                 ("d_minus", _margin_intervals(pf, outline_bounds(part))[2:4], -1)):
-        shift = sorted(sign * p for p in phis)
-        for bound in (lo, hi):
-            crosses = (bound + shift[0] <= t) & (bound + shift[1] > t)
-            if crosses.any():
-                j = int(np.flatnonzero(crosses)[0])
-                return (f"hull edge {j} of {'left' if side > 0 else 'right'} fences changes stability for some "
-                        f"outline inside the friction range ({name} bound {bound[j]:.4g} deg moves by "
-                        f"{shift[0]:.4g}..{shift[1]:.4g})")
-    return ""

@@ -165,7 +165,8 @@ def _robust_info(robust) -> dict | None:
 def _verdict(design) -> dict:
     if not design.feasible:
         reason = design.reason or "no feeder within the depth limit"
-        return {"ok": False, "headline": "No feeder", "detail": reason[0].upper() + reason[1:] + "."}
+        return {"ok": False, "headline": "No feeder", "detail": reason[0].upper() + reason[1:] + ".",
+                "warn": False, "knife_edges": []}
     angles = ", ".join(f"{a:+.2f}°" for a in design.angles)
     knives = knife_edge_notes(design)  # no plain green "Verified" for a design leaning on a knife edge
     return {"ok": True, "headline": f"{design.n_fences}-fence feeder", "warn": bool(knives),

@@ -103,7 +103,7 @@ class FeederDesign:
 def _reason(T: Transitions, model: FeederModel) -> str:
     reason = _reason_as_drawn(T, model)
     if T.part.outline_tol > 0:  # the part as made: say which edges the tolerance made unusable
-        from ..mechanics.tolerance import tolerance_summary
+        from ..mechanics.tolerance_uses import tolerance_summary
 
         reason += f" that holds for every outline within {tolerance_summary(T.part, model.friction)}"
     return reason
