@@ -99,24 +99,43 @@ def test_centroid_bound_holds_on_random_outlines(part, rel, seed):
 # ------------------------------------------------------------------ the set-valued push function
 
 
-@pytest.mark.parametrize("mu", [0.0, 0.3])
-def test_tolerant_push_function_covers_every_perturbed_outcome(mu):
-    p = make_part(QUADRILATERAL, outline_tol=0.05)
-    rng = np.random.default_rng(7)
-    nu = np.linspace(0, 360, 1441)
-    for side in (1, -1):
-        tpf = push_function(p, side, mu)
-        lo, hi = tpf.index(nu)
-        for _ in range(100):
-            q = perturbed(p, 0.05, rng)
+def _check_covers(p, D: float, mu: float, rng, n: int, n_nu: int) -> None:
+    """Every perturbed part's resting edge, at every contact normal, is in the tolerant run there."""
+    nu = np.linspace(0, 360, n_nu)
+    tpfs = {side: push_function(p, side, mu) for side in (1, -1)}
+    runs = {side: tpf.index(nu) for side, tpf in tpfs.items() if not tpf.tumbles}
+    for _ in range(n):
+        try:
+            q = perturbed(p, D, rng)
+        except InvalidPartError:
+            continue  # a star whose perturbed outline crosses itself is no part
+        edge_of_q = _hull_match(p, q)  # edge j of q starts at vertex j of q
+        for side, (lo, hi) in runs.items():
             qpf = nominal_push_function(q, side, mu)
-            edge_of_q = _hull_match(p, q)  # edge j of q starts at vertex j of q
+            assert not qpf.tumbles  # a side with a certainly stable edge never tumbles
             qlo, qhi = qpf.index(nu)
             for k in range(len(nu)):
+                allowed = {int(x) for x in tpfs[side].edge_of(np.arange(int(lo[k]), int(hi[k]) + 1))}
                 for L in range(int(qlo[k]), int(qhi[k]) + 1):
                     e = int(edge_of_q[int(qpf.edge_of(L))])
-                    allowed = {int(x) for x in tpf.edge_of(np.arange(int(lo[k]), int(hi[k]) + 1))}
                     assert e in allowed, (side, nu[k], e, allowed)
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.3])
+def test_tolerant_push_function_covers_every_perturbed_outcome(mu):
+    _check_covers(make_part(QUADRILATERAL, outline_tol=0.05), 0.05, mu, np.random.default_rng(7), 100, 1441)
+
+
+@given(star_polygons(), st.sampled_from([0.0, 0.3]), st.floats(2e-4, 5e-3), st.integers(0, 2**32 - 1))
+@settings(max_examples=30)
+def test_tolerant_push_function_covers_random_parts(part, mu, rel, seed):
+    D = rel * float(np.ptp(part.hull, axis=0).max())
+    p = make_part(part.vertices, name="random", outline_tol=D)
+    try:
+        push_function(p, 1, mu)
+    except InvalidPartError:
+        assume(False)
+    _check_covers(p, D, mu, np.random.default_rng(seed), 8, 361)
 
 
 def test_quadrilateral_knife_edge_is_uncertain_and_the_rest_certain():
