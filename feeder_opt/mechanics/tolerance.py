@@ -165,14 +165,16 @@ def _check_hull(part, D: float, R: float, rho, lengths, ext_lo) -> None:
                                "(its edges may turn collinear)")
     nxt = np.roll(hull, -1, axis=0)
     edge = nxt - hull
-    for v in np.asarray(part.vertices, float):
-        if np.min(np.hypot(*(hull - v).T)) <= 1e-12 * (1 + np.abs(v).max()):
-            continue
-        t = np.clip(np.einsum("ij,ij->i", v - hull, edge) / np.einsum("ij,ij->i", edge, edge), 0, 1)
-        dist = np.hypot(*(hull + t[:, None] * edge - v).T).min()
-        if dist <= 2 * D:
-            raise InvalidPartError(f"{label} lets outline vertex ({v[0]:.6g}, {v[1]:.6g}) join the hull "
-                                   f"(it lies {dist:.3g} inside it)")
+    verts = np.asarray(part.vertices, float)
+    rel = verts[:, None, :] - hull[None, :, :]  # (n, m, 2)
+    on_hull = np.hypot(rel[..., 0], rel[..., 1]).min(axis=1) <= 1e-12 * (1 + np.abs(verts).max(axis=1))
+    t = np.clip(np.einsum("nmi,mi->nm", rel, edge) / np.einsum("mi,mi->m", edge, edge), 0, 1)
+    gap = rel - t[..., None] * edge[None, :, :]
+    dist = np.where(on_hull, np.inf, np.hypot(gap[..., 0], gap[..., 1]).min(axis=1))
+    if (dist <= 2 * D).any():
+        i = int(np.argmin(dist))
+        raise InvalidPartError(f"{label} lets outline vertex ({verts[i][0]:.6g}, {verts[i][1]:.6g}) join the hull "
+                               f"(it lies {dist[i]:.3g} from a hull edge)")
     c = np.asarray(part.com, float)
     normal = np.stack([edge[:, 1], -edge[:, 0]], axis=1) / lengths[:, None]
     inside = np.einsum("ij,ij->i", hull - c, normal).min()
