@@ -129,7 +129,12 @@ def _fence_table(design, robust) -> Table:
 
 def render_design(design, console: Console, robust=None, n_designs=None, capped=False) -> None:
     console.print(_fence_table(design, robust))
-    console.print(f"final: rests on hull edge {design.final_edge} (normal {design.final_eta:.3f} deg), "
+    spread = ""
+    if design.part.outline_tol > 0:  # the part as made: its final edge's normal may turn that far
+        from ..mechanics.tolerance import outline_bounds
+
+        spread = f" ± {outline_bounds(design.part).eta_spread[design.final_edge]:.3f}"
+    console.print(f"final: rests on hull edge {design.final_edge} (normal {design.final_eta:.3f}{spread} deg), "
                   f"orientation {design.final_orientation:.3f} deg; leaves the last fence in "
                   f"[{design.exit_band[0]:.3f}, {design.exit_band[1]:.3f}] deg")
     if design.final_clean_exit is False:
