@@ -105,7 +105,8 @@ def _reason(T: Transitions, model: FeederModel) -> str:
     if T.part.outline_tol > 0:  # the part as made: say which edges the tolerance made unusable
         from ..mechanics.tolerance_uses import tolerance_summary
 
-        reason += f" that holds for every outline within {tolerance_summary(T.part, model.friction)}"
+        link = " that holds" if reason.startswith("no feeder with") else "; designed"
+        reason += f"{link} for every outline within {tolerance_summary(T.part, model.friction)}"
     return reason
 
 
