@@ -31,6 +31,17 @@ edges, so the search, the edge sets and the verification of
 :mod:`feeder_opt.search` use it unchanged; an edge's exit orientations widen by
 its normal's spread ``e_j`` (:meth:`TolerantPushFunction.exit_spread`).
 
+**What is exact, what is conservative.** Exact: each spread alone, and the
+outcome of one outline (MODEL.md's rules, walked in :func:`_outer_basin`).
+Conservative (a superset of what any outline can do): margins as sums of
+spreads, breakpoints moved independently, outer basins as the hull of every
+walk's candidates, made monotone by only widening them; the centre of mass's
+displacement when it moves with the outline (:func:`centroid_shift_bound`); a
+side without a *certainly* stable edge counts as tumbling. Not modelled, so
+rejected (:class:`~feeder_opt.errors.InvalidPartError`): tolerances that can
+change the hull's vertex set. A symmetric part as made is no longer exactly
+symmetric; its edges are still compared up to the drawing's symmetry.
+
 Examples
 --------
 >>> from feeder_opt.geometry.polygon import make_part
