@@ -66,3 +66,41 @@ def check_robust_as_made(result, n: int, rng, mu_range=None) -> None:
         fences = [g + rng.uniform(-t, t) for g in design.angles]
         mu = design.model.friction if mu_range is None else float(rng.uniform(*mu_range))
         verify_design(q, mu, design.model.exit, fences)
+
+
+def explicit_shortest(part, model) -> int | None:
+    """Shortest fence count by BFS over explicit edge sets of the set-valued push functions (no arcs, no pruning).
+
+    Checks the arc search's optimality for parts as made: it shares only the
+    push functions and exit arcs with :mod:`feeder_opt.search`.
+    """
+    from feeder_opt.mechanics.exits import clean_exit, next_contact_arc
+    from feeder_opt.mechanics.push import push_function
+    from feeder_opt.search.design import as_made
+
+    part = as_made(part, model)
+    pfs = {s: push_function(part, s, model.friction) for s in (1, -1)}
+    mags = model.magnitudes()
+    angles = [s * g for s in (1, -1) if not pfs[s].tumbles for g in mags]
+    frontier = {(g, frozenset(range(pfs[1 if g > 0 else -1].n_stable))) for g in angles}
+    for depth in range(1, model.max_fences + 1):
+        for g, S in frontier:
+            pf = pfs[1 if g > 0 else -1]
+            if len({e % pf.n_classes for e in S}) == 1:
+                return depth
+        nxt = set()
+        for g, S in frontier:
+            pf = pfs[1 if g > 0 else -1]
+            for g2 in (a for a in angles if (a > 0) != (g > 0)):
+                pf2 = pfs[1 if g2 > 0 else -1]
+                if model.exit == "band" and not clean_exit(part, pf, g)[sorted(S)].all():
+                    img = frozenset(range(pf2.n_stable))
+                else:
+                    L = np.array(sorted(S))
+                    lo, hi = next_contact_arc(pf.eta_lifted(L), g, g2, model.exit)
+                    sp = pf.exit_spread(L)
+                    a, b = pf2.index(lo - sp)[0], pf2.index(hi + sp)[1]
+                    img = frozenset(int(x) % pf2.n_stable for s, e in zip(a, b) for x in range(int(s), int(e) + 1))
+                nxt.add((g2, img))
+        frontier = nxt
+    return None

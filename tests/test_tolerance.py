@@ -30,7 +30,7 @@ from feeder_opt.mechanics.tolerance import centroid_shift_bound, outline_bounds
 from feeder_opt.search import FeederModel, shortest_feeder
 
 sys.path.insert(0, os.path.dirname(__file__))
-from as_made import check_as_made, check_robust_as_made, perturbed  # noqa: E402
+from as_made import check_as_made, check_robust_as_made, explicit_shortest, perturbed  # noqa: E402
 from conftest import MODELS, QUADRILATERAL, RECTANGLE  # noqa: E402
 from strategies import star_polygons  # noqa: E402
 
@@ -198,6 +198,26 @@ def test_random_parts_as_made_are_oriented(part, exit, mu, rel, seed):
         check_as_made(d, 25, np.random.default_rng(seed))
         nominal = shortest_feeder(part, model.replace(outline_tol=0.0))
         assert nominal.feasible and nominal.n_fences <= d.n_fences  # as drawn is never harder
+
+
+@pytest.mark.parametrize("exit, D", [("fence", 0.05), ("belt", 0.02), ("band", 0.05)])
+def test_arc_search_is_shortest_for_the_quadrilateral_as_made(exit, D):
+    model = FeederModel(exit=exit, outline_tol=D, angle_step=5.0, max_fences=6, **KNIFE)
+    assert shortest_feeder(read_part(QUAD), model).n_fences == explicit_shortest(read_part(QUAD), model)
+
+
+@given(star_polygons(), st.sampled_from(["band", "belt", "fence"]), st.sampled_from([0.0, 0.3]),
+       st.floats(2e-4, 5e-3))
+@settings(max_examples=50)
+def test_arc_search_is_shortest_for_random_parts_as_made(part, exit, mu, rel):
+    D = rel * float(np.ptp(part.hull, axis=0).max())
+    model = FeederModel(friction=mu, exit=exit, outline_tol=D, angle_step=5.0, max_fences=6)
+    try:
+        d = shortest_feeder(part, model)
+    except InvalidPartError:
+        assume(False)
+    event(f"fences: {d.n_fences}")
+    assert d.n_fences == explicit_shortest(part, model)
 
 
 def test_tolerance_that_changes_the_hull_is_rejected():
