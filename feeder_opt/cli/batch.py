@@ -17,7 +17,7 @@ from ..batch import default_workers, find_part_files, run_batch, summary_lines
 from ..io.parts import SUPPORTED_SUFFIXES
 from ..mechanics.exits import EXIT_MODELS
 from . import EXIT_INVALID, EXIT_OK, exit_with, report_errors
-from .design import build_model, build_uncertainty, implied_robust, robust_options
+from .design import as_made_model, build_model, build_uncertainty, implied_robust, outline_tol_option, robust_options
 from .options import (angle_step_option, angles_option, cad_options, compose, friction_option, max_fences_option,
                       suffix_callback, symmetry_tol_option)
 
@@ -97,14 +97,15 @@ def _sigterm_interrupts():
                 type=click.Path(exists=True, path_type=str))
 @batch_options()
 @_model_options()
+@outline_tol_option()
 @robust_options()
 @cad_options()
 @click.option("--checkpoint-seconds", "checkpoint_seconds", type=click.FloatRange(min=0), default=2.0,
               hidden=True, help="Rewrite --out at least this often (seconds).")
 @report_errors
 def command(paths, out, workers, resume, reports, friction, angles, angle_step, exit_model, max_fences,
-            symmetry_tol, time_limit, robust, friction_range, com_radius, prefer, cap, chord_tol, layer, element,
-            checkpoint_seconds):
+            symmetry_tol, time_limit, outline_tol, robust, friction_range, com_radius, prefer, cap, chord_tol, layer,
+            element, checkpoint_seconds):
     """Design every part file under PATH... (folders are searched recursively).
 
     One record per part and exit model, in path order: the design JSON plus
@@ -123,8 +124,10 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
         raise click.UsageError("--resume needs --out FILE")
     model = build_model(friction, angles, angle_step, "band" if exit_model == "all" else exit_model,
                         max_fences, time_limit)
-    robust = implied_robust(robust, friction_range, com_radius)
-    unc = build_uncertainty(friction_range, com_radius, prefer) if robust else None
+    model = as_made_model(model, outline_tol, com_radius)
+    unc_com = 0.0 if outline_tol else com_radius  # with --outline-tol, --com-radius bounds the part as made
+    robust = implied_robust(robust, friction_range, unc_com)
+    unc = build_uncertainty(friction_range, unc_com, prefer) if robust else None
     if not find_part_files(paths):
         suffixes = ", ".join(SUPPORTED_SUFFIXES)
         raise click.UsageError(f"no part files ({suffixes}) under {' '.join(paths)}")

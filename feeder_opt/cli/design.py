@@ -9,6 +9,7 @@ from rich.console import Console
 from rich.table import Table
 
 from ..analysis import part_notes
+from ..design_notes import knife_edge_notes, tolerance_notes
 from ..io.design_json import design_to_json
 from ..io.jsonout import write_json_atomic
 from ..io.parts import read_part
@@ -20,7 +21,7 @@ from .layout import layout_options, write_design_layout
 from .options import AngleRange, cad_options, compose, design_options, json_option, report_option, symmetry_tol_option
 
 __all__ = ["command", "robust_options", "robust_search_options", "implied_robust", "build_model",
-           "build_uncertainty", "alternatives_line", "run_design"]
+           "build_uncertainty", "alternatives_line", "run_design", "outline_tol_option", "as_made_model"]
 
 EXIT_NAMES = {"band": "straight-fence", "belt": "curved-tail", "fence": "idealised"}
 EXIT_PHRASES = {"band": "with straight fences", "belt": "with curved tails", "fence": "idealised"}
@@ -52,7 +53,9 @@ def robust_options():
         click.option("--friction-range", "friction_range", type=FrictionRange(), default=None,
                      help="The design must hold for every friction in LO:HI (implies --robust)."),
         click.option("--com-radius", "com_radius", type=click.FloatRange(min=0), default=0.0, show_default=True,
-                     metavar="R", help="... and every centre of mass within R, part units (R > 0 implies --robust)."),
+                     metavar="R", help="... and every centre of mass within R, part units (R > 0 implies --robust). "
+                     "With --outline-tol: the centre of mass of the part as made within R instead of moving with "
+                     "the outline (no --robust implied)."),
         click.option("--prefer", "prefer", type=click.Choice(["margin", "near", "steep"]), default="margin",
                      show_default=True, help="With --robust: maximise the margin (LP), or trade it against "
                      "staying near the grid angles or steeper fences (QP, OSQP)."),
@@ -81,6 +84,24 @@ def implied_robust(robust: bool, friction_range, com_radius, *more) -> bool:
 def build_model(friction, angles, angle_step, exit_model, max_fences, time_limit) -> FeederModel:
     return FeederModel(friction=friction, angle_min=angles[0], angle_max=angles[1], angle_step=angle_step,
                        exit=exit_model, max_fences=max_fences, time_limit=time_limit)
+
+
+def outline_tol_option():
+    """``--outline-tol D``: the part as made, every hull vertex within D of the drawing (part units)."""
+    return click.option(
+        "--outline-tol", "outline_tol", type=click.FloatRange(min=0), default=0.0, show_default=True, metavar="D",
+        help="Design for the part as made: every hull vertex anywhere within D (part units; give the "
+             "drawing's general tolerance) of where it is drawn, the centre of mass moving with the outline "
+             "(or within --com-radius).")
+
+
+def as_made_model(model: FeederModel, outline_tol: float, com_radius: float) -> FeederModel:
+    """``model`` with ``--outline-tol`` (``--com-radius`` then bounds the centre of mass, when given)."""
+    if not outline_tol:
+        return model
+    ctx = click.get_current_context()
+    given = ctx.get_parameter_source("com_radius") is not click.core.ParameterSource.DEFAULT
+    return model.replace(outline_tol=outline_tol, outline_com_radius=com_radius if given else None)
 
 
 def build_uncertainty(friction_range, com_radius, prefer, max_angle=None):
@@ -128,7 +149,12 @@ def _fence_table(design, robust) -> Table:
 
 def render_design(design, console: Console, robust=None, n_designs=None, capped=False) -> None:
     console.print(_fence_table(design, robust))
-    console.print(f"final: rests on hull edge {design.final_edge} (normal {design.final_eta:.3f} deg); "
+    spread = ""
+    if design.part.outline_tol > 0:  # the part as made: its final edge's normal may turn that far
+        from ..mechanics.tolerance import outline_bounds
+
+        spread = f" ± {outline_bounds(design.part).eta_spread[design.final_edge]:.3f}"
+    console.print(f"final: rests on hull edge {design.final_edge} (normal {design.final_eta:.3f}{spread} deg); "
                   f"on the fence {design.on_fence:.3f} deg, leaving {span_text(*design.leaving, ' deg')}")
     if design.final_clean_exit is False:
         console.print("note: the last fence's exit is unclean (docs/model.md section 3): pick the part off the "
@@ -139,6 +165,8 @@ def render_design(design, console: Console, robust=None, n_designs=None, capped=
                       f"the feeder delivers {p.symmetry // p.part_symmetry} poses a robot can tell apart")
     for note in part_notes(p):
         console.print(f"note: {note} (a shorter feeder may exist)")
+    for note in knife_edge_notes(design) + tolerance_notes(design):
+        console.print(f"note: {note}")
     if robust is not None:
         from .robust_text import robust_lines
 
@@ -167,6 +195,7 @@ def run_design(part, model, *, robust=False, uncertainty=None, cap=50, min_margi
 @design_options()
 @symmetry_tol_option()
 @cad_options()
+@outline_tol_option()
 @robust_options()
 @robust_search_options()
 @json_option()
@@ -174,21 +203,23 @@ def run_design(part, model, *, robust=False, uncertainty=None, cap=50, min_margi
 @layout_options()
 @report_errors
 def command(part, friction, angles, angle_step, exit_model, max_fences, time_limit, symmetry_tol, chord_tol, layer,
-            element, robust, friction_range, com_radius, prefer, cap, min_margin, max_angle, json_out, report_out,
-            belt_width, clearance, layout_out):
+            element, outline_tol, robust, friction_range, com_radius, prefer, cap, min_margin, max_angle, json_out,
+            report_out, belt_width, clearance, layout_out):
     """The shortest fence feeder for PART (docs/model.md), verified by simulation.
 
-    --friction-range, --com-radius R > 0, --min-margin and --max-angle imply
-    --robust. With --robust every fence with its error stays within --angles
-    (or up to --max-angle).
+    --friction-range, --com-radius R > 0 (without --outline-tol), --min-margin
+    and --max-angle imply --robust. With --robust every fence with its error
+    stays within --angles (or up to --max-angle).
 
     Exit codes: 0 found, 1 invalid input, 2 usage error, 3 no feeder within
     --max-fences (the JSON then says "feasible": false).
     """
     p = read_part(part, symmetry_tol=symmetry_tol, chord_tol=chord_tol, layer=layer, element=element)
-    model = build_model(friction, angles, angle_step, exit_model, max_fences, time_limit)
-    robust = implied_robust(robust, friction_range, com_radius, min_margin, max_angle)
-    unc = build_uncertainty(friction_range, com_radius, prefer, max_angle) if robust else None
+    model = as_made_model(build_model(friction, angles, angle_step, exit_model, max_fences, time_limit),
+                          outline_tol, com_radius)
+    unc_com = 0.0 if outline_tol else com_radius  # with --outline-tol, --com-radius bounds the part as made
+    robust = implied_robust(robust, friction_range, unc_com, min_margin, max_angle)
+    unc = build_uncertainty(friction_range, unc_com, prefer, max_angle) if robust else None
     design, rres, n, capped = run_design(p, model, robust=robust, uncertainty=unc, cap=cap, min_margin=min_margin)
     if not design.feasible:
         from ..nofeeder import with_alternatives

@@ -10,7 +10,7 @@ can tell apart when the part is less symmetric than its hull).
 
 from __future__ import annotations
 
-from ..analysis import part_notes
+from ..design_notes import design_notes
 from ..geometry.angles import wrap360
 from ..mechanics.push import push_function
 
@@ -44,7 +44,9 @@ def design_to_json(design, *, robust=None, layout=None) -> dict:
     summary is added under ``"robust"``. A feasible design also gets its belt
     ``"layout"`` (:func:`~feeder_opt.layout.plan.layout_json` of ``layout``,
     default: :func:`~feeder_opt.layout.belt.belt_layout` with the width it chooses). ``"notes"`` (added to the contract)
-    lists :func:`~feeder_opt.analysis.part_notes`.
+    lists :func:`~feeder_opt.design_notes.design_notes`; a design for a part
+    as made adds ``final.normal_spread_deg``, how far its final edge's normal
+    may turn within the outline tolerance.
     """
     from .jsonout import part_json
 
@@ -60,7 +62,7 @@ def design_to_json(design, *, robust=None, layout=None) -> dict:
         "stats": {"states": int(design.states), "expanded": int(design.expanded),
                   "seconds": round(float(design.seconds), 6)},
         "poses": part.symmetry // part.part_symmetry,
-        "notes": part_notes(part),
+        "notes": design_notes(design),
     }
     if design.feasible:
         out["fences"] = [_fence_json(i + 1, f, e, part, model.friction)
@@ -74,6 +76,10 @@ def design_to_json(design, *, robust=None, layout=None) -> dict:
             "on_fence_deg": round_angle(design.on_fence),
             "leaving_deg": [round_angle(design.leaving[0]), round_angle(design.leaving[1])],
         }
+        if part.outline_tol > 0:
+            from ..mechanics.tolerance import outline_bounds
+
+            out["final"]["normal_spread_deg"] = float(outline_bounds(part).eta_spread[design.final_edge])
     else:
         out["reason"] = design.reason
         out["why"] = design.why

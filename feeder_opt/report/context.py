@@ -22,6 +22,7 @@ import re
 from ..constants import tol
 from ..geometry.angles import wrap360
 from ..analysis import part_notes
+from ..design_notes import knife_edge_notes, tolerance_notes
 from ..mechanics.push import friction_angle, push_function
 from ..search.design import other_exit_results
 from ..textfmt import coord_text, length_text, plural, span_text
@@ -85,7 +86,7 @@ def _part_info(design, pfs) -> dict:
             "" if p.symmetry_tol == tol.symmetry_rel else
             f" (found with --symmetry-tol {p.symmetry_tol:g}; the hull is symmetrised)"),
         "stable_left": sides["left"], "stable_right": sides["right"], "poses": poses,
-        "notes": part_notes(p),
+        "notes": part_notes(p) + tolerance_notes(design),
     }
 
 
@@ -174,25 +175,30 @@ def _verdict(design, robust=None) -> dict:
     if not design.feasible:
         reason = design.reason or "no feeder within the depth limit"
         return {"ok": False, "kind": "none", "headline": "No feeder",
-                "detail": reason[0].upper() + reason[1:] + "."}
+                "detail": reason[0].upper() + reason[1:] + ".", "warn": False, "knife_edges": []}
     angles = ", ".join(f"{a:+.2f}°" for a in design.angles)
     if robust is not None and robust.status != "optimal":
         return {"ok": False, "kind": "not_robust",
                 "headline": f"{design.n_fences}-fence feeder, not robust under the stated uncertainty",
                 "detail": f"Fences {angles} are verified by dense simulation for the nominal model only. "
-                          f"Robust search: {robust.message}."}
+                          f"Robust search: {robust.message}.", "warn": False, "knife_edges": []}
+    knives = knife_edge_notes(design)  # no plain green "Verified" for a design leaning on a knife edge
+    marks = {"warn": bool(knives), "knife_edges": [k[0].upper() + k[1:] + "." for k in knives]}
+    verified = ("Verified by dense simulation for the part exactly as drawn only." if knives else
+                "Verified by dense simulation.")
     lo, hi = design.leaving
     detail = (f"Fences {angles}; the part ends resting on the last fence at "
               f"θF = {_deg(design.on_fence, 2)} (on the fence), whatever its orientation on arrival, and "
               f"leaves it at {span_text(lo, hi, '°', 2)}. ")
     if design.model.exit == "fence":
         return {"ok": True, "kind": "idealised", "headline": f"{design.n_fences}-fence feeder, idealised model",
-                "detail": detail + "Verified by dense simulation under the idealised model only (every part "
-                          "leaves each fence still aligned with it; docs/model.md, section 3): no straight or "
-                          "curved-tail fence is known to do that, so this is not a buildable design. "
-                          "Design with --exit band (straight fences) or --exit belt (curved tails) to build it."}
+                "detail": detail + verified.replace("simulation", "simulation under the idealised model only")
+                          + " (every part leaves each fence still aligned with it; docs/model.md, section 3): "
+                          "no straight or curved-tail fence is known to do that, so this is not a buildable design. "
+                          "Design with --exit band (straight fences) or --exit belt (curved tails) to build it.",
+                **marks}
     return {"ok": True, "kind": "verified", "headline": f"{design.n_fences}-fence feeder",
-            "detail": detail + "Verified by dense simulation."}
+            "detail": detail + verified, **marks}
 
 
 def report_context(design, robust=None, *, figures=(), origin: str | None = None) -> dict:

@@ -127,7 +127,17 @@ class FeederDesign:
         return search_graph(self)
 
 
-def _reason(T: Transitions, model: FeederModel) -> str:
+def _reason(T: Transitions, model: FeederModel, drawn: str = "") -> str:
+    reason = drawn or _reason_as_drawn(T, model)
+    if T.part.outline_tol > 0:  # the part as made: say which edges the tolerance made unusable
+        from ..mechanics.tolerance_uses import tolerance_summary
+
+        link = " that holds" if reason.startswith("no feeder with") else "; designed"
+        reason += f"{link} for every outline within {tolerance_summary(T.part, model.friction)}"
+    return reason
+
+
+def _reason_as_drawn(T: Transitions, model: FeederModel) -> str:
     left, right = T.sides[1], T.sides[-1]
     mu = model.friction
     if left.pf.tumbles and right.pf.tumbles:
@@ -144,6 +154,16 @@ def _reason(T: Transitions, model: FeederModel) -> str:
     return f"no feeder with {model.max_fences} or fewer fences"
 
 
+def as_made(part: Part, model: FeederModel) -> Part:
+    """``part`` with the model's outline tolerance, when it has one (else ``part`` itself)."""
+    if model.outline_tol <= 0 or (part.outline_tol, part.outline_com_radius) == (
+            model.outline_tol, model.outline_com_radius):
+        return part
+    from dataclasses import replace
+
+    return replace(part, outline_tol=model.outline_tol, outline_com_radius=model.outline_com_radius)
+
+
 def design_from_fences(part: Part, model: FeederModel, fences, *, assume_clean: bool = False,
                        **stats) -> FeederDesign:
     """Verify a fence sequence densely and describe it as a :class:`FeederDesign`.
@@ -157,6 +177,7 @@ def design_from_fences(part: Part, model: FeederModel, fences, *, assume_clean: 
         If the fences do not leave one edge (this is a bug when the search found them).
     """
     fences = [float(g) for g in fences]
+    part = as_made(part, model)
     verify_design(part, model.friction, model.exit, fences, assume_clean=assume_clean)
     from ..mechanics.push import push_function
 
@@ -180,7 +201,7 @@ def design_from_fences(part: Part, model: FeederModel, fences, *, assume_clean: 
 
 
 def _run(part: Part, model: FeederModel, collect_all: bool):
-    T = Transitions(part, model)
+    T = Transitions(as_made(part, model), model)
     S = Search(T, collect_all=collect_all)
     S.run()
     return T, S
@@ -204,7 +225,7 @@ def shortest_feeder(part: Part, model: FeederModel | None = None) -> FeederDesig
         from ..nofeeder import why_no_feeder, why_text
 
         why = why_no_feeder(T, S)
-        return FeederDesign(part=part, model=model, feasible=False, reason=why_text(why) or _reason(T, model),
+        return FeederDesign(part=T.part, model=model, feasible=False, reason=_reason(T, model, why_text(why)),
                             seconds=S.seconds, why=why, **stats)
     fences = [float(T.angles[S.gi[n]]) for n in S.path(S.goals[0])]
     d = design_from_fences(part, model, fences, **stats)
@@ -253,14 +274,14 @@ def shortest_feeders(part: Part, model: FeederModel | None = None, *, cap: int =
 def designs_from_search(part: Part, model: FeederModel, T: Transitions, S: Search, *, cap: int, key=None):
     """The designs of a finished ``collect_all`` search, one per ``key`` (see :func:`shortest_feeders`)."""
     if not S.goals:
-        return [FeederDesign(part=part, model=model, feasible=False, reason=_reason(T, model),
+        return [FeederDesign(part=T.part, model=model, feasible=False, reason=_reason(T, model),
                              states=len(S.gi), expanded=S.expanded, seconds=S.seconds, search=S)], False
     designs, seen = [], set()
     stats = dict(states=len(S.gi), expanded=S.expanded, seconds=S.seconds, search=S)
     for g in S.goals:
         for p in S.all_paths(g, 4 * cap):
             fences = [float(T.angles[S.gi[n]]) for n in p]
-            k = key(fences) if key else (fences[0] > 0, tuple(map(tuple, edge_sets(part, model.friction,
+            k = key(fences) if key else (fences[0] > 0, tuple(map(tuple, edge_sets(T.part, model.friction,
                                                                                   model.exit, fences))))
             if k in seen:  # the same class sequence: one representative is enough
                 continue
