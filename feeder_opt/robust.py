@@ -444,7 +444,9 @@ def most_robust_feeder(part, model, uncertainty: Uncertainty | None = None, *, c
     n_designs : int
     capped : bool
     """
-    designs, capped = shortest_feeders(part, model, cap=cap, key=lambda f: cell_key(part, model, f))
+    from .cellkeys import CellKeys  # cell_key memoised per step: the same keys
+
+    designs, capped = shortest_feeders(part, model, cap=cap, key=CellKeys(part, model))
     if not designs[0].feasible:
         return tune_robustness(designs[0], uncertainty), 0, False
     results = [tune_robustness(d, uncertainty, verify=False) for d in designs]

@@ -160,7 +160,7 @@ class PushFunction:
         turns = np.floor((nu - b0) / 360.0)
         x = nu - 360.0 * turns
         j = np.searchsorted(self.bp, x, side="right") - 1
-        j = np.clip(j, 0, K - 1)
+        j = np.minimum(np.maximum(j, 0), K - 1)  # np.clip, without its per-call overhead
         base = j + K * turns.astype(np.int64)
         near_lo = (x - self.bp[j]) <= tol.angle_deg
         near_hi = (self.bp[j + 1] - x) <= tol.angle_deg

@@ -25,6 +25,7 @@ from itertools import count
 import numpy as np
 
 from ..errors import SearchLimitError
+from .kernel import NO_ARC, available, run_arcs
 from .tables import Transitions
 
 __all__ = ["Search"]
@@ -43,12 +44,14 @@ def _bits(mask: int) -> list[int]:
 class Search:
     """One run of the search; nodes are kept in flat lists (``parents`` per node).
 
-    Arc mode keeps, per fence angle, a Boolean table ``dominated[lo, w]`` of every
-    arc that contains an arc already reached, so rule 2 is one lookup for all
-    children of a node at once.
+    Arc mode keeps, per fence angle, ``minw[gi, a]``: the narrowest arc reached
+    that starts at class ``a``; rule 2 is then ``O(w)`` per child and the table
+    ``O(|G| K')`` (:mod:`.kernel` explains the test). ``kernel`` selects
+    ``"numba"`` (the compiled loop of :mod:`.kernel`, default when numba imports;
+    arc mode without ``collect_all`` only) or ``"numpy"`` (this class's own loop).
     """
 
-    def __init__(self, T: Transitions, *, collect_all: bool = False):
+    def __init__(self, T: Transitions, *, collect_all: bool = False, kernel: str | None = None):
         self.T, self.model = T, T.model
         self.explicit = self.model.exit == "band" and T.any_unclean
         self.rule1 = self.model.exit in ("band", "belt")
@@ -62,8 +65,9 @@ class Search:
         self.goals: list[int] = []
         self.expanded = 0
         kmax = max([s.K for s in T.sides.values()] + [1])
-        # arc mode: dominated[gi, lo, w] for arcs of angle gi's side (K' <= kmax)
-        self._dom = np.zeros((len(T.angles), kmax, kmax), dtype=bool) if not self.explicit else None
+        self.kernel = kernel
+        # arc mode: minw[gi, a], the narrowest arc of angle gi's side (K' <= kmax) reached from class a
+        self._dom = np.full((len(T.angles), kmax), NO_ARC, dtype=np.int64) if not self.explicit else None
         self._snapshot = self._dom
         self._sets = {}  # set mode: gi -> list of (depth, mask)
         self._same = {}  # collect mode: exact duplicates at the current depth
@@ -71,13 +75,17 @@ class Search:
 
     # ------------------------------------------------------------------ state store
     def _mark(self, gi: int, lo: int, w: int) -> None:
-        """Mark every arc of angle ``gi`` that contains ``[lo, lo + w]`` as dominated."""
-        K = self.T.side_of(gi).K
-        W = np.arange(w, K)[:, None]  # widths of containing arcs
-        back = np.arange(K)[None, :]  # how far their start lies below lo
-        ok = back <= W - w
-        ww, bb = np.broadcast_arrays(W, back)
-        self._dom[gi, (lo - bb[ok]) % K, ww[ok]] = True
+        """Record the arc ``[lo, lo + w]`` of angle ``gi`` for rule 2."""
+        if w < self._dom[gi, lo]:
+            self._dom[gi, lo] = w
+
+    def _fresh(self, cgi, cl, cw, K: int) -> np.ndarray:
+        """Per child arc ``[cl, cl + cw]`` of angle ``cgi``: contains no arc of the snapshot."""
+        if len(cgi) == 0:
+            return np.zeros(0, dtype=bool)
+        d = np.arange(int(cw.max()) + 1)[None, :]
+        held = self._snapshot[cgi[:, None], (cl[:, None] + d) % K] <= cw[:, None] - d
+        return ~(held & (d <= cw[:, None])).any(axis=1)
 
     def _dominated_set(self, gi: int, mask: int, depth: int) -> bool:
         for d, a in self._sets.get(gi, ()):
@@ -97,7 +105,8 @@ class Search:
         if self.explicit:
             if self._dominated_set(gi, mask, depth):
                 return
-        elif not checked and self._snapshot[gi, lo, w]:
+        elif not checked and not self._fresh(np.array([gi]), np.array([lo]), np.array([w]),
+                                             self.T.side_of(gi).K)[0]:
             return
         n = len(self.gi)
         self.gi.append(gi)
@@ -147,7 +156,7 @@ class Search:
             first.sort()
             j, cl, cw = j[first], cl[first], cw[first]
         cgi = base + j
-        fresh = ~self._snapshot[cgi, cl, cw]
+        fresh = self._fresh(cgi, cl, cw, Kn)
         for g, a, b in zip(cgi[fresh].tolist(), cl[fresh].tolist(), cw[fresh].tolist()):
             self._add(g, a, b, 0, depth, n, checked=True)  # one child per angle: no clash
 
@@ -172,9 +181,25 @@ class Search:
             yield base + j, lo, 0, img
 
     # ------------------------------------------------------------------ the run
+    def limit_error(self, depth: int) -> SearchLimitError:
+        """The time-limit error while exploring ``depth + 1``-fence feeders (0: the first fence's states)."""
+        where = (f"exploring {depth + 1}-fence feeders; none with {depth} or fewer fences" if depth
+                 else "setting up the first fence's states")
+        return SearchLimitError(f"{self.T.part.label}: search stopped at the time limit "
+                                f"({self.model.time_limit:g} s) while {where}")
+
+    def _check_time(self, depth: int) -> None:
+        limit = self.model.time_limit
+        if limit is not None and time.perf_counter() - self._clock > limit:
+            raise self.limit_error(depth)
+
     def run(self) -> None:
+        """Breadth-first to the first depth with a goal (every goal of it with ``collect_all``)."""
+        if not self.explicit and not self.collect_all and self.kernel != "numpy" and available():
+            return run_arcs(self)
         T, limit = self.T, self.model.time_limit
         for gi in range(len(T.angles)):
+            self._check_time(0)
             side = T.side_of(gi)
             K = side.K
             if self.rule1 and T.local(gi) > 0:
@@ -182,8 +207,8 @@ class Search:
             if self.explicit:
                 self._add(gi, 0, 0, (1 << K) - 1, 1, None)
             else:
-                for k in range(K):  # the full set as its K' cut arcs
-                    self._add(gi, (k + 1) % K, K - 1, 0, 1, None)
+                for k in range(K):  # the full set as its K' cut arcs (none contains another)
+                    self._add(gi, (k + 1) % K, K - 1, 0, 1, None, checked=True)
         frontier = list(range(len(self.gi)))
         depth = 1
         tick = count()
@@ -193,10 +218,8 @@ class Search:
                 self._same = {}
             nxt_start = len(self.gi)
             for n in frontier:
-                if limit is not None and next(tick) % 64 == 0 and time.perf_counter() - self._clock > limit:
-                    raise SearchLimitError(
-                        f"{T.part.label}: search stopped at the time limit ({limit:g} s) while "
-                        f"exploring {depth + 1}-fence feeders; none with {depth} or fewer fences")
+                if limit is not None and next(tick) % 64 == 0:
+                    self._check_time(depth)
                 self.expanded += 1
                 self._expand(n, depth + 1)
                 if self.goals and not self.collect_all:

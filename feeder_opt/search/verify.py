@@ -48,24 +48,26 @@ def edge_sets(part: Part, mu: float, exit: str, fences) -> list[list[int]]:
     fences = [float(g) for g in fences]
     _check_sequence(fences, mu)
     pfs = _pfs(part, mu)
-    pf = pfs[1 if fences[0] > 0 else -1]
-    current = list(range(pf.n_stable))
+    current = list(range(pfs[1 if fences[0] > 0 else -1].n_stable))
     out = [current]
     for g, g_next in zip(fences, fences[1:]):
-        pf_next = pfs[1 if g_next > 0 else -1]
-        if not current or pf_next.tumbles:
-            current = []
-        elif exit == "band" and not clean_exit(part, pf, g)[current].all():
-            current = list(range(pf_next.n_stable))
-        else:
-            eta = pf.eta_lifted(np.array(current))
-            lo, hi = next_contact_arc(eta, g, g_next, exit)
-            a, b = pf_next.index(lo)[0], pf_next.index(hi)[1]
-            K = pf_next.n_stable
-            current = sorted({int(x) % K for s, e in zip(a, b) for x in range(int(s), int(e) + 1)})
+        current = edge_set_step(part, pfs, exit, g, g_next, current)
         out.append(current)
-        pf = pf_next
     return out
+
+
+def edge_set_step(part: Part, pfs, exit: str, g: float, g_next: float, current) -> list[int]:
+    """One step of :func:`edge_sets`: ``S_{i+1}`` from ``S_i`` (basin indices) through fences ``g, g_next``."""
+    pf, pf_next = pfs[1 if g > 0 else -1], pfs[1 if g_next > 0 else -1]
+    if not current or pf_next.tumbles:
+        return []
+    if exit == "band" and not clean_exit(part, pf, g)[current].all():
+        return list(range(pf_next.n_stable))
+    eta = pf.eta_lifted(np.array(current))
+    lo, hi = next_contact_arc(eta, g, g_next, exit)
+    a, b = pf_next.index(lo)[0], pf_next.index(hi)[1]
+    K = pf_next.n_stable
+    return sorted({int(x) % K for s, e in zip(a, b) for x in range(int(s), int(e) + 1)})
 
 
 def _edges_hit(lo, hi, K: int) -> set[int]:
