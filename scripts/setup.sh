@@ -10,8 +10,8 @@ cd "$(dirname "$0")/.."
 PY=${PYTHON:-python3}
 # Debian packages the project needs beyond python3: HarfBuzz's subsetter and a font for WeasyPrint
 # (PDF reports), poppler-utils (the tests rasterise a PDF page), chromium (the tests open a report
-# in a real headless browser).
-APT_PACKAGES=(libharfbuzz-subset0 fonts-dejavu-core poppler-utils chromium)
+# in a real headless browser), gcc (compiles the search kernel once, feeder_opt/search/kernel.py).
+APT_PACKAGES=(libharfbuzz-subset0 fonts-dejavu-core poppler-utils chromium gcc)
 
 missing=()
 for p in "${APT_PACKAGES[@]}"; do

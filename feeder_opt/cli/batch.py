@@ -13,7 +13,6 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, ProgressColumn, TextColumn, TimeRemainingColumn
 from rich.text import Text
 
-from ..batch import default_workers, find_part_files, run_batch, summary_lines
 from ..io.parts import SUPPORTED_SUFFIXES
 from ..mechanics.exits import EXIT_MODELS
 from . import EXIT_INVALID, EXIT_OK, exit_with, report_errors
@@ -35,7 +34,7 @@ def batch_options():
                      metavar="FILE.jsonl|FILE.csv",
                      help="Write the records here (JSON lines or CSV); default: JSON lines on stdout."),
         click.option("--workers", "workers", type=click.IntRange(min=1), default=None, metavar="N",
-                     help=f"Worker processes (default: all cores, here {default_workers()})."),
+                     help="Worker processes (default: all cores this process may use)."),
         click.option("--resume", is_flag=True,
                      help="Keep the records already in --out and design only the parts missing from it."),
         click.option("--reports", "reports", type=click.Path(file_okay=False), default=None, metavar="DIR",
@@ -117,6 +116,8 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
     included), 1 some record is an error or the input is invalid, 2 usage
     error, 130 interrupted.
     """
+    from ..batch import find_part_files, run_batch, summary_lines  # the pool only when a batch runs
+
     if resume and out is None:
         raise click.UsageError("--resume needs --out FILE")
     model = build_model(friction, angles, angle_step, "band" if exit_model == "all" else exit_model,

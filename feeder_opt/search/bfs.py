@@ -46,9 +46,9 @@ class Search:
 
     Arc mode keeps, per fence angle, ``minw[gi, a]``: the narrowest arc reached
     that starts at class ``a``; rule 2 is then ``O(w)`` per child and the table
-    ``O(|G| K')`` (:mod:`.kernel` explains the test). ``kernel`` selects
-    ``"numba"`` (the compiled loop of :mod:`.kernel`, default when numba imports;
-    arc mode without ``collect_all`` only) or ``"numpy"`` (this class's own loop).
+    ``O(|G| K')`` (:mod:`.kernel` explains the test). ``kernel="numpy"`` keeps
+    this class's own loop; by default arc mode without ``collect_all`` runs in
+    the compiled loop of :mod:`.kernel` when it is available (the same states).
     """
 
     def __init__(self, T: Transitions, *, collect_all: bool = False, kernel: str | None = None):

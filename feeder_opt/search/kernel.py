@@ -1,12 +1,18 @@
-"""The arc-mode search as a compiled loop (numba), state for state the same as :class:`~.bfs.Search`.
+"""The arc-mode search as a compiled loop, state for state the same as :class:`~.bfs.Search`.
 
 :class:`~.bfs.Search` expands one node at a time with numpy calls; this module
 runs the same breadth-first search (same node order, same pruning, same parents,
-same first goal) as one compiled loop over flat arrays. It serves the common
-case: arc states (every exit clean) and the first shortest feeder only
-(``collect_all=False``); :class:`~.bfs.Search` keeps the other cases and is the
-path used when numba cannot be imported. ``tests/test_kernel.py`` checks that
-both paths keep identical states.
+same goals) as one loop in C over flat arrays, for the common case: arc states
+(every exit clean) and the first shortest feeder only (``collect_all=False``).
+:class:`~.bfs.Search` keeps the other cases, and is the path taken when no C
+compiler is found (or with ``FEEDER_OPT_KERNEL=numpy``); ``tests/test_kernel.py``
+checks that both paths keep identical states.
+
+The C source below is compiled once with the system's ``cc`` into
+``$FEEDER_OPT_CACHE`` (default ``~/.cache/feeder-opt``; the file name carries a
+hash of the source) and loaded with :mod:`ctypes`: a few milliseconds per
+process, where importing numba and loading a cached numba function cost
+0.5-1.5 s on the 2-core machine, more than most searches.
 
 Rule 2 (drop an arc containing an arc already reached after the same fence
 angle) is answered from ``minw[gi, a]``, the narrowest arc reached so far that
@@ -23,8 +29,13 @@ batches and between chunks of nodes, set-up included.
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import os
+import subprocess
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -33,82 +44,115 @@ from ..mechanics.exits import next_contact_arc
 
 __all__ = ["available", "run_arcs", "build_tables", "NO_ARC"]
 
-NO_ARC = np.int32(2**30)  # minw entry: no arc reached from this class yet
+NO_ARC = 2**30  # minw entry: no arc reached from this class yet
+_CFLAGS = ("-O2", "-shared", "-fPIC", "-nostdlib")
 
 
-def _expand(start, stop, gi_a, lo_a, w_a, par_a, n, side_of, K_side, base_side, nnext_side,
-            slot_of, f_lo, f_hi, minw, stamp, rule1):  # pragma: no cover - compiled
-    """Expand nodes ``start..stop-1``; returns (next node, states, first goal or -1)."""
-    goal = -1
-    for node in range(start, stop):
-        g = gi_a[node]
-        s = side_of[g]
-        t = 1 - s
-        K = K_side[s]
-        Kn = K_side[t]
-        nn = nnext_side[t]
-        if Kn == 0 or nn == 0:
-            continue
-        slot = slot_of[g]
-        lo = lo_a[node]
-        hi = lo + w_a[node]
-        lo_k, lo_t = lo % K, (lo // K) * Kn
-        hi_k, hi_t = hi % K, (hi // K) * Kn
-        base = base_side[t]
-        for j in range(nn):
-            c_lo = f_lo[slot, j, lo_k] + lo_t
-            cw = f_hi[slot, j, hi_k] + hi_t - c_lo
-            if cw >= Kn:
-                continue
-            cl = c_lo % Kn
-            if rule1:  # equal child arcs: keep the steepest (first) fence
-                key = cl * Kn + cw
-                if stamp[key] == node:
-                    continue
-                stamp[key] = node
-            cg = base + j
-            dominated = False
-            for d in range(cw + 1):
-                if minw[cg, (cl + d) % Kn] <= cw - d:
-                    dominated = True
-                    break
-            if dominated:
-                continue
-            gi_a[n] = cg
-            lo_a[n] = cl
-            w_a[n] = cw
-            par_a[n] = node
-            if cw < minw[cg, cl]:
-                minw[cg, cl] = cw
-            if cw == 0 and goal < 0:
-                goal = n
-            n += 1
-        if goal >= 0:
-            return node + 1, n, goal
-    return stop, n, goal
+_C_SOURCE = r"""
+/* feeder-opt search kernel: Search._expand of arc mode over flat int64 arrays (see kernel.py). */
+typedef long long i64;
+static inline i64 fmodp(i64 a, i64 b) { i64 r = a % b; return r < 0 ? r + b : r; }
+static inline i64 fdivp(i64 a, i64 b) { return (a - fmodp(a, b)) / b; }
+
+void expand(i64 start, i64 stop, i64 *gi_a, i64 *lo_a, i64 *w_a, i64 *par_a, i64 n,
+            const i64 *side_of, const i64 *K_side, const i64 *base_side, const i64 *nnext_side,
+            const i64 *slot_of, const int *f_lo, const int *f_hi, i64 nmax, i64 kmax,
+            i64 *minw, i64 *stamp, i64 rule1, i64 *out)
+{
+    i64 goal = -1, node;
+    for (node = start; node < stop; node++) {
+        i64 g = gi_a[node], s = side_of[g], t = 1 - s;
+        i64 K = K_side[s], Kn = K_side[t], nn = nnext_side[t];
+        if (Kn == 0 || nn == 0) continue;
+        const int *tl = f_lo + slot_of[g] * nmax * kmax, *th = f_hi + slot_of[g] * nmax * kmax;
+        i64 lo = lo_a[node], hi = lo + w_a[node];
+        i64 lo_k = fmodp(lo, K), lo_t = fdivp(lo, K) * Kn, hi_k = fmodp(hi, K), hi_t = fdivp(hi, K) * Kn;
+        i64 base = base_side[t];
+        for (i64 j = 0; j < nn; j++) {
+            i64 c_lo = (i64)tl[j * kmax + lo_k] + lo_t;
+            i64 cw = (i64)th[j * kmax + hi_k] + hi_t - c_lo;
+            if (cw >= Kn) continue;
+            i64 cl = fmodp(c_lo, Kn);
+            if (rule1) {  /* equal child arcs: keep the steepest (first) fence */
+                i64 key = cl * Kn + cw;
+                if (stamp[key] == node) continue;
+                stamp[key] = node;
+            }
+            i64 cg = base + j;
+            i64 *row = minw + cg * kmax;
+            int dominated = 0;
+            for (i64 d = 0; d <= cw; d++) {
+                i64 a = cl + d;
+                if (a >= Kn) a -= Kn;
+                if (row[a] <= cw - d) { dominated = 1; break; }
+            }
+            if (dominated) continue;
+            gi_a[n] = cg; lo_a[n] = cl; w_a[n] = cw; par_a[n] = node;
+            if (cw < row[cl]) row[cl] = cw;
+            if (cw == 0 && goal < 0) goal = n;
+            n++;
+        }
+        if (goal >= 0) { node++; break; }
+    }
+    out[0] = node; out[1] = n; out[2] = goal;
+}
+"""
+
+_lib = None
 
 
-_compiled = None
+def _cache_dir() -> Path:
+    env = os.environ.get("FEEDER_OPT_CACHE")
+    if env:
+        return Path(env)
+    xdg = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(xdg) / "feeder-opt"
+
+
+def _compile(target: Path) -> None:
+    """Compile the kernel into ``target`` (atomically: a temporary file renamed over it)."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, src = tempfile.mkstemp(suffix=".c", dir=target.parent)
+    with os.fdopen(fd, "w") as f:
+        f.write(_C_SOURCE)
+    tmp = src[:-2] + ".so"
+    try:
+        subprocess.run([os.environ.get("CC", "cc"), *_CFLAGS, "-o", tmp, src], check=True,
+                       capture_output=True, timeout=120)
+        os.replace(tmp, target)
+    finally:
+        for leftover in (src, tmp):
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(leftover)
 
 
 def _kernel():
-    """The compiled :func:`_expand` (cached on disk), or None without numba."""
-    global _compiled
-    if _compiled is None:
-        if os.environ.get("FEEDER_OPT_KERNEL", "") == "numpy":
-            _compiled = False
-        else:
+    """The compiled ``expand`` (built once per source version, cached on disk), or None."""
+    global _lib
+    if _lib is None:
+        _lib = False
+        if os.environ.get("FEEDER_OPT_KERNEL", "") != "numpy":
+            import ctypes
+
+            digest = hashlib.sha256((_C_SOURCE + " ".join(_CFLAGS)).encode()).hexdigest()[:16]
+            target = _cache_dir() / f"search-kernel-{digest}.so"
             try:
-                import numba
-            except ImportError:  # pragma: no cover - numba is a dependency
-                _compiled = False
+                if not target.exists():
+                    _compile(target)
+                lib = ctypes.CDLL(str(target))
+            except (OSError, subprocess.SubprocessError):
+                pass  # no C compiler or no writable cache: Search's numpy loop, the same states
             else:
-                _compiled = numba.njit(cache=True, nogil=True)(_expand)
-    return _compiled or None
+                lib.expand.restype = None
+                lib.expand.argtypes = [ctypes.c_int64] * 2 + [ctypes.c_void_p] * 4 + [ctypes.c_int64] + \
+                    [ctypes.c_void_p] * 7 + [ctypes.c_int64] * 2 + [ctypes.c_void_p] * 2 + [ctypes.c_int64] + \
+                    [ctypes.c_void_p]
+                _lib = lib.expand
+    return _lib or None
 
 
 def available() -> bool:
-    """Whether the compiled kernel can run (numba importable, not disabled by ``FEEDER_OPT_KERNEL=numpy``)."""
+    """Whether the compiled kernel can run (a C compiler was found once; ``FEEDER_OPT_KERNEL=numpy`` disables it)."""
     return _kernel() is not None
 
 
@@ -137,7 +181,7 @@ class _Tables:
         self.T, self.check = T, check
         self.belt = T.model.exit == "belt"
         self.slot_of = np.full(len(T.angles), -1, dtype=np.int64)
-        self.f_lo = np.zeros((0, nmax, kmax), dtype=np.int64)
+        self.f_lo = np.zeros((0, nmax, kmax), dtype=np.int32)  # lifted indices stay below 2**31
         self.f_hi = np.zeros_like(self.f_lo)
         self.used = 0
 
@@ -147,7 +191,7 @@ class _Tables:
         cap = max(need, 2 * len(self.f_lo), 4)
         for name in ("f_lo", "f_hi"):
             old = getattr(self, name)
-            new = np.zeros((cap,) + old.shape[1:], dtype=np.int64)
+            new = np.zeros((cap,) + old.shape[1:], dtype=np.int32)
             new[: self.used] = old[: self.used]
             setattr(self, name, new)
 
@@ -202,6 +246,7 @@ def run_arcs(S) -> None:
             raise S.limit_error(depth_name[0])
 
     tables = _Tables(T, kmax, nmax, check)
+    out = np.zeros(3, dtype=np.int64)
     minw = np.full((max(len(T.angles), 1), kmax), NO_ARC, dtype=np.int64)
     stamp = np.full(kmax * kmax if S.rule1 else 1, -1, dtype=np.int64)
     # the roots: the full set as K' cut arcs per first fence (no cut arc contains another)
@@ -233,8 +278,11 @@ def run_arcs(S) -> None:
                 for k, a in arrays.items():
                     arrays[k] = np.concatenate([a, np.zeros(max(need, 2 * len(a)) - len(a), dtype=np.int64)])
             a = arrays
-            nxt, n, goal = kern(node, end, a["gi"], a["lo"], a["w"], a["par"], n, side_of, K_side, base_side,
-                                nnext, tables.slot_of, tables.f_lo, tables.f_hi, minw, stamp, S.rule1)
+            kern(node, end, a["gi"].ctypes.data, a["lo"].ctypes.data, a["w"].ctypes.data, a["par"].ctypes.data, n,
+                 *(x.ctypes.data for x in (side_of, K_side, base_side, nnext, tables.slot_of, tables.f_lo,
+                                           tables.f_hi)),
+                 nmax, kmax, minw.ctypes.data, stamp.ctypes.data, int(S.rule1), out.ctypes.data)
+            nxt, n, goal = (int(v) for v in out)
             expanded += nxt - node
             node = nxt
         levels.append(n)
