@@ -24,6 +24,8 @@ Examples
 
 from __future__ import annotations
 
+import bisect
+import functools
 import math
 from dataclasses import dataclass
 
@@ -154,6 +156,8 @@ class PushFunction:
         """
         if self.tumbles:
             raise ValueError("the part tumbles on this side: no push function")
+        if np.ndim(nu) == 0:  # one orientation: the same arithmetic on Python floats, without numpy's overhead
+            return self._index_one(float(nu))
         nu = np.asarray(nu, dtype=float)
         K = self.n_stable
         b0 = self.bp[0]
@@ -165,6 +169,20 @@ class PushFunction:
         near_lo = (x - self.bp[j]) <= tol.angle_deg
         near_hi = (self.bp[j + 1] - x) <= tol.angle_deg
         return base - near_lo, base + near_hi
+
+    @functools.cached_property
+    def _bp_list(self) -> list:
+        return self.bp.tolist()
+
+    def _index_one(self, nu: float):
+        """:meth:`index` of one contact normal (``searchsorted`` is ``bisect_right``)."""
+        K, bp = self.n_stable, self._bp_list
+        turns = math.floor((nu - bp[0]) / 360.0)
+        x = nu - 360.0 * turns
+        j = min(max(bisect.bisect_right(bp, x) - 1, 0), K - 1)
+        base = j + K * turns
+        return (np.int64(base - ((x - bp[j]) <= tol.angle_deg)),
+                np.int64(base + ((bp[j + 1] - x) <= tol.angle_deg)))
 
     def __call__(self, nu):
         """Resting edge normal(s) for contact normals ``nu``: ``(eta_lo, eta_hi)`` lifted."""

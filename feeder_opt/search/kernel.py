@@ -29,11 +29,7 @@ batches and between chunks of nodes, set-up included.
 
 from __future__ import annotations
 
-import contextlib
-import hashlib
 import os
-import subprocess
-import tempfile
 import time
 from pathlib import Path
 
@@ -111,6 +107,10 @@ def _cache_dir() -> Path:
 
 def _compile(target: Path) -> None:
     """Compile the kernel into ``target`` (atomically: a temporary file renamed over it)."""
+    import contextlib
+    import subprocess
+    import tempfile
+
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, src = tempfile.mkstemp(suffix=".c", dir=target.parent)
     with os.fdopen(fd, "w") as f:
@@ -133,6 +133,8 @@ def _kernel():
         _lib = False
         if os.environ.get("FEEDER_OPT_KERNEL", "") != "numpy":
             import ctypes
+            import hashlib
+            import subprocess
 
             digest = hashlib.sha256((_C_SOURCE + " ".join(_CFLAGS)).encode()).hexdigest()[:16]
             target = _cache_dir() / f"search-kernel-{digest}.so"
