@@ -104,6 +104,15 @@ def test_time_limit_is_honoured_in_set_up_and_search(which):
     assert time.perf_counter() - t0 < 0.5 * 1.1 + 0.5
 
 
+@pytest.mark.parametrize("which", [None, "numpy"])
+def test_time_limit_is_checked_while_the_first_fences_states_are_set_up(which):
+    part = make_part(regular_polygon(400) * (1 + 0.01 * np.sin(np.arange(400) * 1.7))[:, None], name="g400")
+    T = Transitions(part, FeederModel(friction=0.0, exit="fence", angle_step=0.1, time_limit=1e-6))
+    assert sum(T.side_of(g).K for g in range(len(T.angles))) > kernel.ROOT_CHECK
+    with pytest.raises(SearchLimitError, match=r"g400: .* while setting up the first fence's states$"):
+        Search(T, kernel=which).run()
+
+
 def test_without_a_compiler_the_numpy_loop_gives_the_same_design(tmp_path):
     """``CC`` pointing nowhere and an empty cache: no kernel, the same answer."""
     code = ("from feeder_opt import read_part; from feeder_opt.search import FeederModel, shortest_feeder, kernel;"

@@ -382,8 +382,8 @@ def test_time_limit_raises_search_limit_error():
     part = _bundled(next(p for p in MODELS if p.stem == "keyed-shaft"))
     model = FeederModel(friction=0.0, angle_min=5, angle_max=85, exit="fence", time_limit=1e-9)
     with pytest.raises(SearchLimitError, match=r"keyed-shaft\.json: search stopped at the time limit "
-                                               r"\(1e-09 s\) while setting up the first fence's states"):
-        shortest_feeder(part, model)  # the limit is checked in set-up too
+                                               r"\(1e-09 s\) while exploring 2-fence feeders"):
+        shortest_feeder(part, model)
     with pytest.raises(SearchLimitError, match="time limit"):
         shortest_feeders(part, model)
 

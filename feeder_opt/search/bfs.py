@@ -25,7 +25,7 @@ from itertools import count
 import numpy as np
 
 from ..errors import SearchLimitError
-from .kernel import NO_ARC, available, run_arcs
+from .kernel import NO_ARC, ROOT_CHECK, available, run_arcs
 from .tables import Transitions
 
 __all__ = ["Search"]
@@ -198,10 +198,14 @@ class Search:
         if not self.explicit and not self.collect_all and self.kernel != "numpy" and available():
             return run_arcs(self)
         T, limit = self.T, self.model.time_limit
+        since = 0
         for gi in range(len(T.angles)):
-            self._check_time(0)
+            if since >= ROOT_CHECK:  # the clock every few thousand root states, as in the kernel
+                self._check_time(0)
+                since = 0
             side = T.side_of(gi)
             K = side.K
+            since += K
             if self.rule1 and T.local(gi) > 0:
                 continue  # rule 1 at the root: every first fence holds the full set; the steepest dominates
             if self.explicit:

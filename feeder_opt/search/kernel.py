@@ -41,7 +41,8 @@ from ..mechanics.exits import next_contact_arc
 __all__ = ["available", "run_arcs", "build_tables", "NO_ARC"]
 
 NO_ARC = 2**30  # minw entry: no arc reached from this class yet
-_CFLAGS = ("-O2", "-shared", "-fPIC", "-nostdlib")
+_CFLAGS = ("-O2", "-shared", "-fPIC", "-nostdlib", "-fno-stack-protector")
+ROOT_CHECK = 65536  # root states between two reads of the clock in set-up
 
 
 _C_SOURCE = r"""
@@ -255,10 +256,13 @@ def run_arcs(S) -> None:
     roots = [gi for gi in range(len(T.angles)) if not (S.rule1 and T.local(gi) > 0)]
     cap = max(1024, sum(int(T.side_of(g).K) for g in roots) * 2)
     arrays = {k: np.zeros(cap, dtype=np.int64) for k in ("gi", "lo", "w", "par")}
-    n = 0
+    n = since = 0
     for gi in roots:
-        check()
+        if since >= ROOT_CHECK:  # the clock every few thousand root states (a trivial part never waits on it)
+            check()
+            since = 0
         K = T.side_of(gi).K
+        since += K
         ks = np.arange(K)
         sl = slice(n, n + K)
         arrays["gi"][sl], arrays["lo"][sl], arrays["w"][sl], arrays["par"][sl] = gi, (ks + 1) % K, K - 1, -1
