@@ -10,6 +10,7 @@ builder must give :meth:`Transitions.table`'s numbers.
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -28,7 +29,8 @@ from feeder_opt.search.bfs import Search
 from feeder_opt.search.tables import Transitions
 from strategies import star_polygons
 
-needs_kernel = pytest.mark.skipif(not kernel.available(), reason="no C compiler: the numpy loop runs alone")
+HAVE_CC = shutil.which(os.environ.get("CC", "cc")) is not None
+needs_kernel = pytest.mark.skipif(not HAVE_CC, reason="no C compiler: the numpy loop runs alone")
 BUNDLED = sorted(MODELS.glob("*.json"))
 
 
@@ -43,6 +45,11 @@ def _same(part, model):
     _, numpy_ = _states(part, model, "numpy")
     assert compiled == numpy_
     return S
+
+
+@needs_kernel
+def test_with_a_c_compiler_the_kernel_is_built_and_loaded():
+    assert kernel.available()
 
 
 @needs_kernel
