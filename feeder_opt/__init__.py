@@ -1,7 +1,7 @@
 """feeder-opt: design the shortest sensorless fence parts feeder for a part, exactly.
 
 The public API, flat. ``import feeder_opt`` loads neither cvxpy, matplotlib,
-jinja2, click, numba nor the batch pool (``design_many`` is imported on first use).
+jinja2, click nor the batch pool (``design_many`` is imported on first use).
 """
 
 from .constants import Tolerances, tol

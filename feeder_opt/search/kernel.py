@@ -234,67 +234,80 @@ def run_arcs(S) -> None:
     Fills ``S.gi``, ``S.lo``, ``S.w``, ``S.mask``, ``S.depth``, ``S.parents``,
     ``S.goals`` and ``S.expanded`` exactly as :meth:`~.bfs.Search.run` does.
     """
-    T, model, kern = S.T, S.model, _kernel()
-    limit = model.time_limit
-    left, right = T.sides[1], T.sides[-1]
-    K_side = np.array([left.K, right.K], dtype=np.int64)
-    nnext = np.array([len(left.angles), len(right.angles)], dtype=np.int64)
-    base_side = np.array([0, len(left.angles)], dtype=np.int64)
-    side_of = np.where(T.sigma > 0, 0, 1).astype(np.int64)
-    kmax, nmax = int(max(K_side.max(initial=0), 1)), int(max(nnext.max(initial=0), 1))
-    depth_name = [0]
-
-    def check():
-        if limit is not None and time.perf_counter() - S._clock > limit:
-            raise S.limit_error(depth_name[0])
-
-    tables = _Tables(T, kmax, nmax, check)
-    out = np.zeros(3, dtype=np.int64)
-    minw = np.full((max(len(T.angles), 1), kmax), NO_ARC, dtype=np.int64)
-    stamp = np.full(kmax * kmax if S.rule1 else 1, -1, dtype=np.int64)
-    # the roots: the full set as K' cut arcs per first fence (no cut arc contains another)
-    roots = [gi for gi in range(len(T.angles)) if not (S.rule1 and T.local(gi) > 0)]
-    cap = max(1024, sum(int(T.side_of(g).K) for g in roots) * 2)
-    arrays = {k: np.zeros(cap, dtype=np.int64) for k in ("gi", "lo", "w", "par")}
-    n = since = 0
-    for gi in roots:
-        if since >= ROOT_CHECK:  # the clock every few thousand root states (a trivial part never waits on it)
-            check()
-            since = 0
-        K = T.side_of(gi).K
-        since += K
-        ks = np.arange(K)
-        sl = slice(n, n + K)
-        arrays["gi"][sl], arrays["lo"][sl], arrays["w"][sl], arrays["par"][sl] = gi, (ks + 1) % K, K - 1, -1
-        minw[gi, (ks + 1) % K] = K - 1
-        n += K
+    run = _Run(S)
+    n = run.roots()
     levels = [0, n]
-    goal = int(np.argmin(arrays["w"][:n])) if n and arrays["w"][:n].min() == 0 else -1
+    goal = int(np.argmin(run.arrays["w"][:n])) if n and run.arrays["w"][:n].min() == 0 else -1
     expanded, depth = 0, 1
-    depth_name[0] = depth
-    while levels[-1] > levels[-2] and goal < 0 and depth < model.max_fences:
+    while levels[-1] > levels[-2] and goal < 0 and depth < S.model.max_fences:
+        run.depth = depth
         node, stop = levels[-2], levels[-1]
         while node < stop and goal < 0:
-            chunk = max(1, min(4096, int(4e6 // (nmax * kmax))))
-            end = min(stop, node + chunk)
-            tables.ensure(arrays["gi"][node:end])
-            check()
-            need = n + (end - node) * nmax
-            if need > len(arrays["gi"]):
-                for k, a in arrays.items():
-                    arrays[k] = np.concatenate([a, np.zeros(max(need, 2 * len(a)) - len(a), dtype=np.int64)])
-            a = arrays
-            kern(node, end, a["gi"].ctypes.data, a["lo"].ctypes.data, a["w"].ctypes.data, a["par"].ctypes.data, n,
-                 *(x.ctypes.data for x in (side_of, K_side, base_side, nnext, tables.slot_of, tables.f_lo,
-                                           tables.f_hi)),
-                 nmax, kmax, minw.ctypes.data, stamp.ctypes.data, int(S.rule1), out.ctypes.data)
-            nxt, n, goal = (int(v) for v in out)
+            nxt, n, goal = run.expand(node, min(stop, node + run.chunk), n)
             expanded += nxt - node
             node = nxt
         levels.append(n)
         depth += 1
-        depth_name[0] = depth
-    _fill(S, arrays, n, levels, goal, expanded)
+    _fill(S, run.arrays, n, levels, goal, expanded)
+
+
+class _Run:
+    """The flat arrays of one kernel run, and the calls that fill them."""
+
+    def __init__(self, S):
+        T = S.T
+        self.S, self.T, self.kern, self.depth = S, T, _kernel(), 0
+        left, right = T.sides[1], T.sides[-1]
+        self.K_side = np.array([left.K, right.K], dtype=np.int64)
+        self.nnext = np.array([len(left.angles), len(right.angles)], dtype=np.int64)
+        self.base_side = np.array([0, len(left.angles)], dtype=np.int64)
+        self.side_of = np.where(T.sigma > 0, 0, 1).astype(np.int64)
+        self.kmax = int(max(self.K_side.max(initial=0), 1))
+        self.nmax = int(max(self.nnext.max(initial=0), 1))
+        self.chunk = max(1, min(4096, int(4e6 // (self.nmax * self.kmax))))  # nodes between two clock reads
+        self.tables = _Tables(T, self.kmax, self.nmax, self.check)
+        self.out = np.zeros(3, dtype=np.int64)
+        self.minw = np.full((max(len(T.angles), 1), self.kmax), NO_ARC, dtype=np.int64)
+        self.stamp = np.full(self.kmax * self.kmax if S.rule1 else 1, -1, dtype=np.int64)
+        self.roots_gi = [gi for gi in range(len(T.angles)) if not (S.rule1 and T.local(gi) > 0)]
+        cap = max(1024, sum(int(T.side_of(g).K) for g in self.roots_gi) * 2)
+        self.arrays = {k: np.zeros(cap, dtype=np.int64) for k in ("gi", "lo", "w", "par")}
+
+    def check(self) -> None:
+        limit = self.S.model.time_limit
+        if limit is not None and time.perf_counter() - self.S._clock > limit:
+            raise self.S.limit_error(self.depth)
+
+    def roots(self) -> int:
+        """The full set as its K' cut arcs after every first fence (no cut arc contains another)."""
+        a, n, since = self.arrays, 0, 0
+        for gi in self.roots_gi:
+            if since >= ROOT_CHECK:  # the clock every ROOT_CHECK root states (a trivial part never waits on it)
+                self.check()
+                since = 0
+            K = self.T.side_of(gi).K
+            since += K
+            ks = (np.arange(K) + 1) % K
+            a["gi"][n:n + K], a["lo"][n:n + K], a["w"][n:n + K], a["par"][n:n + K] = gi, ks, K - 1, -1
+            self.minw[gi, ks] = K - 1
+            n += K
+        return n
+
+    def expand(self, node: int, end: int, n: int):
+        """Expand nodes ``node..end-1`` in the kernel: (next node, states, first goal or -1)."""
+        self.tables.ensure(self.arrays["gi"][node:end])
+        self.check()
+        need = n + (end - node) * self.nmax
+        if need > len(self.arrays["gi"]):
+            for k, v in self.arrays.items():
+                self.arrays[k] = np.concatenate([v, np.zeros(max(need, 2 * len(v)) - len(v), dtype=np.int64)])
+        a, t = self.arrays, self.tables
+        ptr = [x.ctypes.data for x in (a["gi"], a["lo"], a["w"], a["par"])]
+        rest = [x.ctypes.data for x in (self.side_of, self.K_side, self.base_side, self.nnext, t.slot_of, t.f_lo,
+                                        t.f_hi)]
+        self.kern(node, end, *ptr, n, *rest, self.nmax, self.kmax, self.minw.ctypes.data, self.stamp.ctypes.data,
+                  int(self.S.rule1), self.out.ctypes.data)
+        return tuple(int(v) for v in self.out)
 
 
 def _fill(S, arrays, n: int, levels, goal: int, expanded: int) -> None:
