@@ -8,10 +8,13 @@ one-line ``error: ...`` message and an exit code; the library never catches
 from __future__ import annotations
 
 __all__ = [
+    "ArgumentTypeError",
     "FeederError",
+    "InvalidArgumentError",
     "InvalidPartError",
     "ModelFormatError",
     "NoFeederError",
+    "OutputError",
     "SearchLimitError",
     "SolverError",
     "VerificationError",
@@ -60,3 +63,15 @@ class SolverError(FeederError, RuntimeError):
 
 class VerificationError(FeederError, AssertionError):
     """A design failed its dense verification: this is a bug, never printed as a design."""
+
+
+class OutputError(FeederError, OSError):
+    """An output file could not be written (names the file and the reason)."""
+
+
+class InvalidArgumentError(FeederError, ValueError):
+    """A public function got an argument of the right type but a value out of range (names the argument)."""
+
+
+class ArgumentTypeError(FeederError, TypeError):
+    """A public function got an argument of the wrong type: a string or ``True`` where a number belongs, ..."""

@@ -6,6 +6,7 @@ import contextlib
 import csv
 import io
 import json
+import math
 import os
 import sys
 import time
@@ -13,7 +14,9 @@ from collections import Counter
 from dataclasses import dataclass, field
 
 from ..errors import ModelFormatError
+from ..io.atomic import exclusive_lock
 from ..io.jsonout import write_text_atomic
+from ..io.safe_text import csv_cell, csv_uncell
 from ..mechanics.exits import EXIT_MODELS
 from ..search.model import FeederModel
 from .jobs import (
@@ -62,9 +65,19 @@ def _csv_row(record: dict) -> dict:
     return row
 
 
+def _numbers(text: str) -> bool:
+    """Whether ``text`` is a number or a ``;``-list of numbers (as this module writes them)."""
+    try:
+        return all(math.isfinite(float(x)) for x in text.split(";"))
+    except ValueError:
+        return False
+
+
 def _csv_text(row: dict) -> str:
+    """One CSV line; a text cell that a spreadsheet could run as a formula gets a leading ``'`` (OWASP)."""
     buf = io.StringIO()
-    csv.writer(buf, lineterminator="\n").writerow([row[c] for c in CSV_COLUMNS])
+    csv.writer(buf, lineterminator="\n").writerow(
+        [row[c] if _numbers(row[c]) else csv_cell(row[c]) for c in CSV_COLUMNS])
     return buf.getvalue()
 
 
@@ -111,6 +124,7 @@ def _read_csv(path: str, text: str, model_of) -> dict:
     for n, row in enumerate(rows, 2):
         if row["status"] not in STATUSES or None in row.values():
             raise ModelFormatError(f"{path}: line {n} is not a feeder-opt batch record")
+        row = {c: v if _numbers(v) else csv_uncell(v) for c, v in row.items()}
         want = {c: _num(v) for c, v in model_of(row["exit"]).items()}
         _check_model(path, n, {**row, "symmetry_tol": row["symmetry_tol"] or want.get("symmetry_tol")}, want)
         key = (os.path.normpath(row["source"] or row["name"]), row["exit"])
@@ -150,7 +164,8 @@ class BatchRun:
     entries: list
     designed: int = 0
     skipped: int = 0
-    dropped: int = 0
+    dropped: int = 0  # always 0: resume keeps what it does not redo (the field stays for callers)
+    kept_other: int = 0  # records of other parts or exit models kept in --out by resume
     seconds: float = 0.0
     workers: int = 0
     out: str | None = None
@@ -208,7 +223,8 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
     atomically at least every ``checkpoint_seconds`` and at the end, also when the
     run is interrupted (KeyboardInterrupt propagates after the write).
     With ``resume``, records already in ``out`` for these parts are kept and not
-    redone; records of other parts are dropped. ``on_result(result, done, total)``
+    redone; records of other parts or exit models are kept as they were, after
+    this run's (resume never drops a record it did not recompute). ``on_result(result, done, total)``
     is called once with ``result=None, done=0`` and then after each new record
     (for a progress bar). With ``reports`` (a folder, created if needed) every
     designed part also gets an HTML report there, and ``index.html`` in it lists
@@ -222,7 +238,8 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
         ``resume`` and ``out`` holds records that are not batch records or were
         designed with other options.
     OutputError
-        ``out`` cannot be written.
+        ``out`` cannot be written, or another run is writing it (an exclusive
+        lock on ``.<name>.lock`` beside it is held for the whole run).
     """
     t0 = time.perf_counter()
     fmt = _format_of(out) if out is not None else "jsonl"
@@ -232,10 +249,18 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
     files = find_part_files(paths)
     jobs = make_jobs(files, exits, settings.reports is not None)
     keys = [(j.item, j.exit) for j in jobs]
+    with exclusive_lock(out) if out is not None else contextlib.nullcontext():
+        return _run_locked(t0, fmt, resume, settings, exits, workers, jobs, keys, out, stream, checkpoint_seconds,
+                           on_result)
+
+
+def _run_locked(t0, fmt, resume, settings, exits, workers, jobs, keys, out, stream, checkpoint_seconds, on_result):
     existing = _read_existing(out, fmt, settings.model, settings.symmetry_tol) if resume else {}
-    output = _Output(keys, out, fmt, existing, stream or sys.stdout, checkpoint_seconds)
+    mine = set(keys)
+    others = [k for k in existing if k not in mine]  # kept, after this run's records
+    output = _Output(keys + others, out, fmt, existing, stream or sys.stdout, checkpoint_seconds)
     todo = [j for j, k in zip(jobs, keys) if k not in output.entries]
-    run = BatchRun([], skipped=len(jobs) - len(todo), dropped=len(set(existing) - set(keys)),
+    run = BatchRun([], skipped=len(jobs) - len(todo), kept_other=len(others),
                    workers=max(1, min(workers, len(todo))), out=out, exits=exits)
     output.write()  # at once: an unwritable --out fails before any work, a resumed file is tidied
     if on_result is not None:
@@ -249,7 +274,7 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
                     on_result(res, run.designed, len(todo))
     finally:
         output.write()
-        run.entries, run.seconds = output.ordered(), time.perf_counter() - t0
+        run.entries, run.seconds = [e for e in output.ordered() if (e.source, e.exit) in mine], time.perf_counter() - t0
         if settings.reports is not None:
             _write_index(run, settings, jobs, interrupted=sys.exc_info()[0] is not None)
     return run
@@ -301,9 +326,10 @@ def summary_lines(run: BatchRun, *, slowest: int = 5) -> list[str]:
     lines = [f"batch: {parts} part{'s' if parts != 1 else ''}, {n} record{'s' if n != 1 else ''} "
              f"({', '.join(run.exits)}); {run.designed} designed in {run.seconds:.1f} s with "
              f"{run.workers} worker{'s' if run.workers != 1 else ''}{rate}"]
-    if run.skipped:
+    if run.skipped or run.kept_other:
         lines.append(f"resumed: {run.skipped} record{'s' if run.skipped != 1 else ''} kept from {run.out}"
-                     + (f", {run.dropped} of other parts dropped" if run.dropped else ""))
+                     + (f", and {run.kept_other} of other parts or exit models kept as they were"
+                        if run.kept_other else ""))
     lines.append("status: " + ", ".join(f"{c[s]} {s}" for s in STATUSES))
     if n:
         lines += _histogram(run.entries, run.exits)

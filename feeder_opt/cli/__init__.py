@@ -14,6 +14,7 @@ with 2 (click), and a command may exit with its own code through
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import importlib
 from typing import NoReturn
@@ -22,13 +23,17 @@ import click
 
 from .. import __version__
 from ..errors import FeederError
+from ..io.atomic import STDOUT_LABEL, WRITE_ERRNOS, flush_stdout
+from ..io.safe_text import printable
 
-__all__ = ["main", "report_errors", "fail", "exit_with", "EXIT_OK", "EXIT_INVALID", "EXIT_USAGE", "EXIT_NO_FEEDER"]
+__all__ = ["main", "report_errors", "fail", "exit_with", "EXIT_OK", "EXIT_INVALID", "EXIT_USAGE", "EXIT_NO_FEEDER",
+           "EXIT_INTERRUPTED"]
 
 EXIT_OK = 0
 EXIT_INVALID = 1
 EXIT_USAGE = 2
 EXIT_NO_FEEDER = 3
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
 
 CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"]}
 
@@ -36,8 +41,8 @@ _COMMANDS = ("analyze", "design", "batch", "report")
 
 
 def fail(error: BaseException | str, code: int = EXIT_INVALID) -> NoReturn:
-    """Print ``error: <message>`` (one line) on stderr and exit with ``code``."""
-    message = " ".join(str(error).split("\n")).strip() or type(error).__name__
+    """Print ``error: <message>`` (one line, control characters escaped) on stderr and exit with ``code``."""
+    message = printable(" ".join(str(error).split("\n")).strip() or type(error).__name__)
     click.echo(f"error: {message}", err=True)
     raise click.exceptions.Exit(code)
 
@@ -48,14 +53,33 @@ def exit_with(code: int) -> NoReturn:
 
 
 def report_errors(callback):
-    """Decorate a command callback: a :class:`FeederError` becomes ``error: ...`` and exit 1."""
+    """Decorate a command callback: a :class:`FeederError` becomes ``error: ...`` and exit 1.
+
+    Also: Ctrl-C exits 130 (``interrupted``), and standard output that cannot
+    take the output (a full disk, a closed pipe) is ``error: <stdout>: ...``, exit 1.
+    """
 
     @functools.wraps(callback)
     def wrapper(*args, **kwargs):
         try:
-            return callback(*args, **kwargs)
+            try:
+                result = callback(*args, **kwargs)
+            except click.exceptions.Exit:
+                flush_stdout()
+                raise
+            flush_stdout()
+            return result
         except FeederError as e:
             fail(e)
+        except KeyboardInterrupt:
+            click.echo("interrupted", err=True)
+            raise click.exceptions.Exit(EXIT_INTERRUPTED) from None
+        except OSError as e:
+            if e.errno not in WRITE_ERRNOS:
+                raise
+            with contextlib.suppress(FeederError):
+                flush_stdout()  # points stdout at /dev/null when it is what failed
+            fail(f"{STDOUT_LABEL}: cannot write ({e.strerror or e})")
 
     return wrapper
 

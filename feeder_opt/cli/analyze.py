@@ -14,6 +14,7 @@ from ..io.jsonout import analysis_json, write_json_atomic
 from ..io.parts import read_part
 from . import report_errors
 from .options import friction_option, json_option, symmetry_tol_option
+from .guard import refuse_overwriting_inputs, shown
 
 __all__ = ["command", "render_analysis"]
 
@@ -26,15 +27,15 @@ def _deg(a: float) -> str:
 
 
 def _length(x: float, units: str) -> str:
-    return f"{x:.4g} {units}"
+    return f"{x:.4g} {shown(units)}"
 
 
 def _part_table(a: PartAnalysis) -> Table:
     p = a.part
-    t = Table(title=f"part {p.name}", show_header=False, title_justify="left")
+    t = Table(title=f"part {shown(p.name)}", show_header=False, title_justify="left")
     t.add_column("what", style="bold")
     t.add_column("value")
-    t.add_row("source", p.source or "-")
+    t.add_row("source", shown(p.source or "-"))
     t.add_row("vertices", f"{len(p.vertices)} (hull {len(p.hull)}, holes {len(p.holes)})")
     hull = ", ".join(f"({x:.6g}, {y:.6g})" for x, y in p.hull[:_MAX_LISTED])
     if len(p.hull) > _MAX_LISTED:
@@ -118,6 +119,7 @@ def command(part, friction, fence_angle, margin, symmetry_tol, json_out):
     which each leaves a straight fence cleanly), the breakpoints, whether the
     part tumbles, knife-edge warnings, and the push a fence must give.
     """
+    refuse_overwriting_inputs({"--json": json_out}, [part])
     a = analyze_part(read_part(part, symmetry_tol=symmetry_tol), friction, fence_angle=fence_angle, margin_deg=margin)
     if json_out is not None:
         write_json_atomic(json_out, analysis_json(a))

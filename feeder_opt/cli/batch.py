@@ -16,7 +16,9 @@ from rich.text import Text
 from ..batch import default_workers, find_part_files, run_batch, summary_lines
 from ..io.parts import SUPPORTED_SUFFIXES
 from ..mechanics.exits import EXIT_MODELS
-from . import EXIT_INVALID, EXIT_OK, exit_with, report_errors
+from . import EXIT_INTERRUPTED, EXIT_INVALID, EXIT_OK, exit_with, report_errors
+from ..io.safe_text import printable
+from .guard import refuse_overwriting_inputs
 from .design import build_model, build_uncertainty, robust_options
 from .options import (angle_step_option, angles_option, compose, friction_option, max_fences_option,
                       suffix_callback, symmetry_tol_option)
@@ -24,7 +26,6 @@ from .options import (angle_step_option, angles_option, compose, friction_option
 __all__ = ["command", "DEFAULT_TIME_LIMIT", "EXIT_INTERRUPTED"]
 
 DEFAULT_TIME_LIMIT = 60.0
-EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
 
 
 def batch_options():
@@ -122,9 +123,11 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
     model = build_model(friction, angles, angle_step, "band" if exit_model == "all" else exit_model,
                         max_fences, time_limit)
     unc = build_uncertainty(friction_range, com_radius, prefer) if robust else None
-    if not find_part_files(paths):
+    files = find_part_files(paths)
+    if not files:
         suffixes = ", ".join(SUPPORTED_SUFFIXES)
         raise click.UsageError(f"no part files ({suffixes}) under {' '.join(paths)}")
+    refuse_overwriting_inputs({"--out": out}, files)
     with _progress(sys.stderr.isatty()) as bar, _sigterm_interrupts():
         task = bar.add_task("designing", total=None) if bar is not None else None
 
@@ -141,7 +144,7 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
             click.echo(f"interrupted{where}", err=True)
             exit_with(EXIT_INTERRUPTED)
     for line in summary_lines(run):
-        click.echo(line, err=True)
+        click.echo(printable(line), err=True)
     if reports is not None:
         click.echo(f"reports: {os.path.join(reports, 'index.html')}", err=True)
     exit_with(EXIT_OK if run.exit_code == 0 else EXIT_INVALID)

@@ -15,6 +15,8 @@ from ..io.parts import read_part
 from ..search import FeederModel, shortest_feeder
 from ..search.design import other_exit_results
 from . import EXIT_NO_FEEDER, exit_with, report_errors
+from ..io.safe_text import printable
+from .guard import refuse_overwriting_inputs, shown
 from .options import AngleRange, compose, design_options, json_option, report_option, symmetry_tol_option
 
 __all__ = ["command", "robust_options", "build_model", "build_uncertainty", "alternatives_line", "run_design"]
@@ -78,7 +80,7 @@ def alternatives_line(part, model: FeederModel) -> str:
 
 def _fence_table(design, robust) -> Table:
     part = design.part
-    t = Table(title=f"{design.n_fences}-fence feeder for {part.name} ({EXIT_NAMES[design.model.exit]} exits, "
+    t = Table(title=f"{design.n_fences}-fence feeder for {shown(part.name)} ({EXIT_NAMES[design.model.exit]} exits, "
                     f"mu = {design.model.friction:g})", title_justify="left")
     t.add_column("#", justify="right")
     t.add_column("side")
@@ -161,6 +163,7 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
     Exit codes: 0 found, 1 invalid input, 2 usage error, 3 no feeder within
     --max-fences (the JSON then says "feasible": false).
     """
+    refuse_overwriting_inputs({"--json": json_out, "--report": report_out}, [part])
     p = read_part(part, symmetry_tol=symmetry_tol)
     model = build_model(friction, angles, angle_step, exit_model, max_fences, time_limit)
     unc = build_uncertainty(friction_range, com_radius, prefer) if robust else None
@@ -180,7 +183,7 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
             msg += f" ({design.reason})"
         for note in part_notes(p):
             msg += f"; note: {note}"
-        click.echo(f"{p.label}: {msg}", err=json_out == "-")
+        click.echo(printable(f"{p.label}: {msg}"), err=json_out == "-")
         exit_with(EXIT_NO_FEEDER)
     if json_out != "-":
         render_design(design, console, rres, n, capped)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from . import report_errors
+from .guard import refuse_overwriting_inputs
 from .options import _report_path
 
 __all__ = ["command"]
@@ -25,7 +26,9 @@ def command(design_json, out):
     from ..report import write_report
     from ..report.saved import load_design
 
+    refuse_overwriting_inputs({"--out": out}, [design_json])
     design, robust = load_design(design_json)
+    refuse_overwriting_inputs({"--out": out}, [design.part.source])
     how = ("the fences re-verified by dense simulation" if design.feasible
            else "the saved verdict (no feeder) reported as saved")
     write_report(design, out, robust=robust,

@@ -18,14 +18,12 @@ from __future__ import annotations
 import json
 import math
 import os
-import stat
-import sys
-import tempfile
 
-from ..errors import FeederError
+from ..errors import OutputError
 from ..geometry.angles import wrap360
 from ..geometry.polygon import Part
 from ..mechanics.push import push_function
+from .atomic import write_bytes_atomic, write_stdout
 
 __all__ = [
     "ANALYSIS_SCHEMA",
@@ -44,10 +42,6 @@ __all__ = [
 ANALYSIS_SCHEMA = "feeder-opt.analysis/1"
 ANGLE_DECIMALS = 9
 LENGTH_DECIMALS = 9
-
-
-class OutputError(FeederError, OSError):
-    """An output file could not be written (names the file and the reason)."""
 
 
 def angle_out(a: float) -> float:
@@ -152,22 +146,13 @@ def dumps(obj) -> str:
     return json.dumps(obj, indent=2, allow_nan=False) + "\n"
 
 
-def _file_mode(target: str) -> int:
-    """Keep an existing file's permissions; a new file gets the usual ``0o666 & ~umask``."""
-    try:
-        return stat.S_IMODE(os.stat(target).st_mode)
-    except OSError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
-
-
 def write_json_atomic(path_or_dash, obj) -> None:
     """Write ``obj`` as JSON to a file, or to stdout for ``"-"``.
 
     A file is written to a temporary file in the same directory and moved
     into place with :func:`os.replace`, so it is either the old file or the
-    whole new one, never half-written.
+    whole new one, never half-written (devices, FIFOs and links: see
+    :func:`~feeder_opt.io.atomic.write_bytes_atomic`).
 
     Raises
     ------
@@ -179,42 +164,12 @@ def write_json_atomic(path_or_dash, obj) -> None:
     text = dumps(obj)  # serialise first: a bad object writes nothing
     target = os.fspath(path_or_dash)
     if target == "-":
-        sys.stdout.write(text)
-        sys.stdout.flush()
+        write_stdout(text)
         return
     write_text_atomic(target, text)
 
 
 def write_text_atomic(target: str, text: str) -> None:
-    """Write ``text`` (UTF-8) atomically to ``target``: see :func:`write_bytes_atomic`."""
+    """Write ``text`` (UTF-8) safely to ``target``: see :func:`~feeder_opt.io.atomic.write_bytes_atomic`."""
     write_bytes_atomic(target, text.encode("utf-8"))
 
-
-def write_bytes_atomic(target: str, data: bytes) -> None:
-    """Write ``data`` to a temporary file beside ``target``, then rename it over ``target``.
-
-    The file is either the old one or the whole new one, never half-written.
-    Keeps an existing file's permissions (a new file gets ``0o666 & ~umask``).
-
-    Raises
-    ------
-    OutputError
-        The file cannot be written (names the file and the reason).
-    """
-    target = os.fspath(target)
-    directory = os.path.dirname(os.path.abspath(target))
-    tmp = None
-    try:
-        fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{os.path.basename(target)}.", suffix=".tmp")
-        os.chmod(tmp, _file_mode(target))
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, target)
-        tmp = None
-    except OSError as e:
-        raise OutputError(f"{target}: cannot write ({e.strerror or e})") from None
-    finally:
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
