@@ -236,15 +236,16 @@ def analyze_part(part: Part, mu: float, *, fence_angle: float = 45.0, margin_deg
 
     Raises
     ------
-    ValueError
+    InvalidArgumentError
         On a negative or non-finite ``mu``, or a fence angle or margin out of range.
+    ArgumentTypeError
+        ``part`` is not a Part, or a number is not a real number.
     """
-    if not (isinstance(mu, (int, float)) and math.isfinite(mu) and mu >= 0):
-        raise ValueError(f"friction must be a finite number >= 0, got {mu!r}")
-    if not (math.isfinite(fence_angle) and 0.0 < fence_angle < 90.0):
-        raise ValueError(f"fence_angle must satisfy 0 < fence_angle < 90, got {fence_angle!r}")
-    if not (math.isfinite(margin_deg) and margin_deg > 0.0):
-        raise ValueError(f"margin_deg must be a finite number > 0, got {margin_deg!r}")
+    from .validate import part_arg, real
+
+    part, mu = part_arg(part), real(mu, "friction", low=0.0)
+    fence_angle = real(fence_angle, "fence_angle", low=0.0, low_open=True, high=90.0, high_open=True)
+    margin_deg = real(margin_deg, "margin_deg", low=0.0, low_open=True)
     left = _side(part, +1, float(mu), fence_angle, margin_deg)
     right = _side(part, -1, float(mu), fence_angle, margin_deg)
     return PartAnalysis(

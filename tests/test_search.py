@@ -411,7 +411,7 @@ def test_generous_time_limit_does_not_interfere():
     ({"time_limit": -1.0}, r"time limit must be > 0 seconds, got -1"),
 ])
 def test_model_validation(kwargs, match):
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises((ValueError, TypeError), match=match):  # 2.5 fences is a TypeError
         FeederModel(**kwargs)
 
 

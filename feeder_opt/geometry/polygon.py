@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import re
+from numbers import Real
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -20,13 +21,15 @@ from shapely.geometry import LinearRing, Point, Polygon
 from shapely.validation import explain_validity
 
 from ..constants import tol
-from ..errors import InvalidPartError
+from ..errors import ArgumentTypeError, InvalidArgumentError, InvalidPartError
 from .angles import angle_of, wrap180, wrap360
 
 __all__ = ["Part", "HullGeometry", "make_part", "hull_geometry", "normal_asymmetry_deg", "near_symmetry",
            "check_symmetry_tol", "MAX_SYMMETRY_TOL"]
 
 MAX_SYMMETRY_TOL = 0.01  # a looser "symmetry" would symmetrise a part that is visibly not
+MAX_COORDINATE = 1e150  # its square, an area, stays a finite float
+MIN_SIZE = 1e-150  # a part at least this wide has an area that is not rounded to 0
 
 
 def check_symmetry_tol(value: float | None) -> float:
@@ -34,12 +37,16 @@ def check_symmetry_tol(value: float | None) -> float:
 
     Raises
     ------
-    ValueError
-        It is not a number in ``(0, MAX_SYMMETRY_TOL]``.
+    InvalidArgumentError
+        (a ``ValueError``) It is not a number in ``(0, MAX_SYMMETRY_TOL]``.
+    ArgumentTypeError
+        It is not a real number.
     """
-    rel = tol.symmetry_rel if value is None else float(value)
+    from ..validate import real
+
+    rel = tol.symmetry_rel if value is None else real(value, "symmetry_tol")
     if not 0 < rel <= MAX_SYMMETRY_TOL:
-        raise ValueError(f"symmetry tolerance must be in (0, {MAX_SYMMETRY_TOL:g}], got {value!r}")
+        raise InvalidArgumentError(f"symmetry tolerance must be in (0, {MAX_SYMMETRY_TOL:g}], got {value!r}")
     return rel
 
 
@@ -216,8 +223,47 @@ def _fail(label: str, problem: str) -> InvalidPartError:
     return InvalidPartError(f"{label}: {problem}")
 
 
+def _flat(ring):
+    for v in ring:
+        yield from (v if isinstance(v, (list, tuple)) else (v,))
+
+
+def _as_coordinates(ring, label: str, what: str) -> np.ndarray:
+    """``ring`` as a float array; strings, bools and other non-numbers are a type error."""
+    if isinstance(ring, (str, bytes)) or ring is None:
+        raise ArgumentTypeError(f"{label}: {what} must be a sequence of [x, y] number pairs, got {type(ring).__name__}")
+    try:
+        raw = np.asarray(ring)
+    except ValueError:  # ragged
+        raise _fail(label, f"{what} must be a list of [x, y] pairs") from None
+    if raw.dtype.kind == "b" or (not isinstance(ring, np.ndarray) and raw.dtype.kind in "iu" and any(
+            isinstance(c, (bool, np.bool_)) for c in _flat(ring))):
+        raise ArgumentTypeError(f"{label}: {what} coordinates must be real numbers, got true/false")
+    if raw.dtype.kind not in "iuf" and not (raw.dtype.kind == "O" and all(
+            isinstance(c, Real) and not isinstance(c, bool) for c in raw.ravel())):
+        if raw.size == 0:
+            return np.zeros((0, 2))
+        raise ArgumentTypeError(f"{label}: {what} coordinates must be real numbers, got {raw.dtype.name} values")
+    try:
+        return np.array(raw, dtype=float)
+    except OverflowError:  # an integer beyond 1.8e308
+        raise _fail(label, f"{what} has a coordinate too large for a floating-point number (above 1.8e308)") from None
+
+
+def _check_scale(a: np.ndarray, label: str, what: str) -> None:
+    """Coordinates whose squares (areas) would overflow or underflow a float are refused, saying so."""
+    big = float(np.abs(a).max())
+    if big > MAX_COORDINATE:
+        raise _fail(label, f"{what} has coordinates up to {big:.3g}: beyond {MAX_COORDINATE:g} areas overflow "
+                           f"floating point; use larger units")
+    size = float(np.ptp(a, axis=0).max())
+    if 0 < size < MIN_SIZE:
+        raise _fail(label, f"{what} is only {size:.3g} across: below {MIN_SIZE:g} areas underflow floating point; "
+                           f"use smaller units")
+
+
 def _clean_ring(ring, label: str, what: str) -> np.ndarray:
-    a = np.asarray(ring, dtype=float)
+    a = _as_coordinates(ring, label, what)
     if a.size == 0:
         raise _fail(label, f"{what} has 0 distinct vertices, needs at least 3")
     if a.ndim != 2 or a.shape[1] != 2:
@@ -226,6 +272,7 @@ def _clean_ring(ring, label: str, what: str) -> np.ndarray:
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise _fail(label, f"{what} vertex {i} has a non-finite coordinate")
+    _check_scale(a, label, what)
     size = float(np.ptp(a, axis=0).max()) or 1.0
     eps = tol.duplicate_rel * size
     keep = np.ones(len(a), dtype=bool)
@@ -233,8 +280,13 @@ def _clean_ring(ring, label: str, what: str) -> np.ndarray:
     keep &= step > eps  # drops consecutive duplicates and a repeated closing vertex
     if not keep.any():
         keep[0] = True
+    distinct = len(np.unique(a, axis=0))
     a = a[keep]
     if len(np.unique(a, axis=0)) < 3:
+        if distinct >= 3:  # real vertices merged: the outline is thinner than the duplicate tolerance
+            raise _fail(label, f"{what} is too thin: its vertices are within {tol.duplicate_rel:g} x its size "
+                               f"({size:.3g}) of each other, which is below feeder-opt's resolution, leaving "
+                               f"{len(np.unique(a, axis=0))} distinct vertices")
         raise _fail(label, f"{what} has {len(np.unique(a, axis=0))} distinct vertices, needs at least 3")
     return a
 
@@ -354,8 +406,11 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
     ------
     InvalidPartError
         With a one-line message naming ``source`` (or the name) and the problem.
-    ValueError
-        ``symmetry_tol`` is not in (0, 0.01].
+    InvalidArgumentError
+        (a ``ValueError``) ``symmetry_tol`` is not in (0, 0.01].
+    ArgumentTypeError
+        (a ``TypeError``) A coordinate is not a real number (a string, ``True``),
+        or ``name``, ``units``, ``source`` or ``description`` is not a string.
 
     Examples
     --------
@@ -364,6 +419,10 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
     ...
     feeder_opt.errors.InvalidPartError: bowtie.json: outline intersects itself near (0.5, 0.5)
     """
+    from ..validate import text
+
+    name, units, description = text(name, "name"), text(units, "units"), text(description, "description")
+    source = text(source, "source", optional=True)
     label = source or name or "<part>"
     rel = check_symmetry_tol(symmetry_tol)
     outline = _clean_ring(vertices, label, "outline")

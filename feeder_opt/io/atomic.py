@@ -227,7 +227,7 @@ def exclusive_lock(path):
     try:
         fd = os.open(lock, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o666)
     except OSError as e:
-        raise OutputError(f"{os.fspath(path)}: cannot create the lock file {lock} ({_why(e)})") from None
+        raise OutputError(f"{os.fspath(path)}: cannot write ({_why(e)}: cannot create its lock file {lock})") from None
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)

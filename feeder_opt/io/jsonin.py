@@ -3,10 +3,15 @@
 from __future__ import annotations
 
 import json
+import os
+import stat
 
 from ..errors import ModelFormatError
 
-__all__ = ["read_json_file", "json_type_name"]
+__all__ = ["read_json_file", "json_type_name", "MAX_INPUT_BYTES"]
+
+#: The largest JSON input read (64 MiB: a 1 000 000-vertex part is about 40 MB).
+MAX_INPUT_BYTES = 64 * 1024 * 1024
 
 
 def json_type_name(x) -> str:
@@ -31,7 +36,9 @@ def read_json_file(label: str, what: str):
     Raises
     ------
     ModelFormatError
-        Missing, a directory, unreadable, not UTF-8, empty, or not valid JSON.
+        Missing, a directory, not a regular file, above :data:`MAX_INPUT_BYTES`,
+        unreadable, not UTF-8, empty, not valid JSON, or holding an integer
+        of more than 4300 digits.
 
     Examples
     --------
@@ -41,8 +48,7 @@ def read_json_file(label: str, what: str):
     feeder_opt.errors.ModelFormatError: nowhere.json: no such file
     """
     try:
-        with open(label, encoding="utf-8") as fh:
-            text = fh.read()
+        text = _read_regular(label, what).decode("utf-8")
     except FileNotFoundError:
         raise ModelFormatError(f"{label}: no such file") from None
     except IsADirectoryError:
@@ -59,3 +65,23 @@ def read_json_file(label: str, what: str):
         raise ModelFormatError(f"{label}: not valid JSON (line {e.lineno} column {e.colno}: {e.msg})") from None
     except RecursionError:
         raise ModelFormatError(f"{label}: not valid JSON (nested too deeply)") from None
+    except ValueError as e:  # an integer of more than sys.get_int_max_str_digits() digits
+        raise ModelFormatError(f"{label}: not valid JSON for feeder-opt ({str(e).split(';')[0]})") from None
+
+
+def _read_regular(label: str, what: str) -> bytes:
+    """The bytes of the regular file ``label``; a FIFO or device is refused without blocking on it."""
+    fd = os.open(label, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    with os.fdopen(fd, "rb") as fh:
+        st = os.fstat(fd)
+        if stat.S_ISDIR(st.st_mode):
+            raise IsADirectoryError
+        if not stat.S_ISREG(st.st_mode):
+            raise ModelFormatError(f"{label}: not a regular file (a FIFO, device or socket), not {what}")
+        if st.st_size > MAX_INPUT_BYTES:
+            raise ModelFormatError(f"{label}: {st.st_size} bytes, larger than the {MAX_INPUT_BYTES} bytes "
+                                   f"feeder-opt reads as {what}")
+        data = fh.read(MAX_INPUT_BYTES + 1)
+    if len(data) > MAX_INPUT_BYTES:
+        raise ModelFormatError(f"{label}: larger than the {MAX_INPUT_BYTES} bytes feeder-opt reads as {what}")
+    return data

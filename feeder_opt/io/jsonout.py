@@ -34,6 +34,7 @@ __all__ = [
     "angle_out",
     "dumps",
     "length_out",
+    "size_out",
     "part_json",
     "write_bytes_atomic",
     "write_json_atomic",
@@ -55,6 +56,19 @@ def length_out(x: float) -> float:
     return round(float(x), LENGTH_DECIMALS) + 0.0
 
 
+def size_out(x: float, size: float) -> float:
+    """A coordinate or length of a part ``size`` across, rounded *relative* to that size.
+
+    :data:`LENGTH_DECIMALS` decimals for parts of size 1 and more, more for
+    smaller ones, so a part scaled by 1e-12 keeps its shape in the JSON:
+
+    >>> size_out(1.23456789012e-12, 2e-12), size_out(12.3456789012345, 20.0)
+    (1.23456789e-12, 12.345678901)
+    """
+    extra = max(0, -math.floor(math.log10(size))) if size > 0 and math.isfinite(size) else 0
+    return round(float(x), LENGTH_DECIMALS + extra) + 0.0
+
+
 def _angles(values) -> list:
     return sorted(angle_out(a) for a in values)
 
@@ -66,7 +80,7 @@ def _part_object(part: Part, left_deg, right_deg) -> dict:
         "units": part.units,
         "n_vertices": int(len(part.vertices)),
         "n_hull_vertices": int(len(part.hull)),
-        "com": [length_out(c) for c in part.com],
+        "com": [size_out(c, part.geometry.radius) for c in part.com],
         "symmetry": int(part.symmetry),
         "stable_edges_deg": {"left": _angles(left_deg), "right": _angles(right_deg)},
         "part_symmetry": int(part.part_symmetry),
@@ -123,8 +137,8 @@ def analysis_json(analysis) -> dict:
         "breakpoints_deg": {"left": _angles(a.left.breakpoints_deg), "right": _angles(a.right.breakpoints_deg)},
         "friction_angle_deg": length_out(a.friction_angle_deg),
         "hull": {
-            "vertices": [[length_out(x), length_out(y)] for x, y in part.hull],
-            "radius": length_out(g.radius),
+            "vertices": [[size_out(x, g.radius), size_out(y, g.radius)] for x, y in part.hull],
+            "radius": size_out(g.radius, g.radius),
         },
         "tumbles": {"left": a.left.tumbles, "right": a.right.tumbles},
         "sides": {"left": _side_json(a.left), "right": _side_json(a.right)},

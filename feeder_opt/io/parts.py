@@ -19,6 +19,7 @@ from numbers import Real
 
 from ..errors import ModelFormatError
 from ..geometry.polygon import Part, make_part
+from ..validate import path_like
 from .jsonin import json_type_name, read_json_file
 
 __all__ = ["read_part", "part_from_dict", "SUPPORTED_SUFFIXES"]
@@ -75,11 +76,14 @@ def read_part(path, *, symmetry_tol: float | None = None) -> Part:
     Raises
     ------
     ModelFormatError
-        Unreadable, empty, not JSON, wrong keys or types.
+        Unreadable, not a regular file (a FIFO, a device), larger than
+        :data:`~feeder_opt.io.jsonin.MAX_INPUT_BYTES`, empty, not JSON, wrong keys or types.
+    ArgumentTypeError
+        ``path`` is not a path (``None``, a number, ...).
     InvalidPartError
         The outline is geometrically invalid.
     """
-    label = os.fspath(path)
+    label = path_like(path)
     ext = os.path.splitext(label)[1].lower()
     if ext not in SUPPORTED_SUFFIXES:
         raise ModelFormatError(f"{label}: unsupported part format '{ext or '(none)'}', must be one of {', '.join(SUPPORTED_SUFFIXES)}")

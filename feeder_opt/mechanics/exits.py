@@ -36,8 +36,11 @@ EXIT_MODELS = ("band", "belt", "fence")
 
 
 def check_exit(exit: str) -> str:
-    if exit not in EXIT_MODELS:
-        raise ValueError(f"'{exit}' is not a valid exit model, must be one of {', '.join(EXIT_MODELS)}")
+    from ..errors import InvalidArgumentError
+    from ..validate import text
+
+    if text(exit, "exit") not in EXIT_MODELS:
+        raise InvalidArgumentError(f"'{exit}' is not a valid exit model, must be one of {', '.join(EXIT_MODELS)}")
     return exit
 
 

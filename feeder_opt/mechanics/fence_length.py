@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..constants import tol
+from ..errors import InvalidArgumentError
 from ..geometry.angles import wrap360
 from ..geometry.polygon import Part
 from .push import PushFunction, friction_angle, jams, push_function
@@ -180,16 +181,18 @@ def fence_length(part: Part, gamma: float, mu: float, margin_deg: float = 1.0) -
 
     Raises
     ------
-    ValueError
-        On a bad angle or margin, a jamming fence, a part that tumbles on this
+    InvalidArgumentError
+        (a ``ValueError``) On a bad angle or margin, a jamming fence, a part that tumbles on this
         side, or a margin so wide that no start orientation is left.
     """
-    if not (math.isfinite(gamma) and 0.0 < abs(gamma) < 90.0):
-        raise ValueError(f"fence angle must satisfy 0 < |gamma| < 90, got {gamma!r}")
-    if not (math.isfinite(margin_deg) and margin_deg > 0.0):
-        raise ValueError(f"margin_deg must be a finite number > 0, got {margin_deg!r}")
+    from ..validate import part_arg, real
+
+    part, gamma, mu = part_arg(part), real(gamma, "gamma"), real(mu, "friction", low=0.0)
+    margin_deg = real(margin_deg, "margin_deg", low=0.0, low_open=True)
+    if not 0.0 < abs(gamma) < 90.0:
+        raise InvalidArgumentError(f"fence angle must satisfy 0 < |gamma| < 90, got {gamma!r}")
     if jams(gamma, mu):
-        raise ValueError(f"a fence at {gamma:g} degrees jams parts at mu={mu:g} (|gamma| <= atan(mu) = {friction_angle(mu):.6g})")
+        raise InvalidArgumentError(f"a fence at {gamma:g} degrees jams parts at mu={mu:g} (|gamma| <= atan(mu) = {friction_angle(mu):.6g})")
     side = 1 if gamma > 0 else -1
     pf = push_function(part, side, mu)
     if pf.tumbles:

@@ -183,10 +183,9 @@ def push_function(part: Part, side: int, mu: float) -> PushFunction:
     mu : float
         Fence friction, ``mu >= 0``.
     """
-    if side not in (1, -1):
-        raise ValueError(f"side must be +1 or -1, got {side!r}")
-    if not (mu >= 0 and math.isfinite(mu)):
-        raise ValueError(f"friction must be a finite number >= 0, got {mu!r}")
+    from ..validate import part_arg, real, side_arg
+
+    part, side, mu = part_arg(part), side_arg(side), real(mu, "friction", low=0.0)
     g = part.geometry
     m, s = g.m, g.symmetry
     k = m // s

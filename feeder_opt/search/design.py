@@ -23,6 +23,7 @@ from .bfs import Search
 from .model import FeederModel
 from .tables import Transitions
 from .verify import edge_sets, verify_design
+from ..validate import integer, model_arg, part_arg
 
 __all__ = ["Fence", "FeederDesign", "shortest_feeder", "shortest_feeders", "design_from_fences",
            "other_exit_results"]
@@ -166,7 +167,7 @@ def shortest_feeder(part: Part, model: FeederModel | None = None) -> FeederDesig
     SearchLimitError
         The time limit was reached before the search could decide.
     """
-    model = model or FeederModel()
+    part, model = part_arg(part), model_arg(model)
     T, S = _run(part, model, collect_all=False)
     stats = dict(states=len(S.gi), expanded=S.expanded, search=S)
     if not S.goals:
@@ -211,7 +212,7 @@ def shortest_feeders(part: Part, model: FeederModel | None = None, *, cap: int =
     capped : bool
         Whether the cap cut the enumeration short.
     """
-    model = model or FeederModel()
+    part, model, cap = part_arg(part), model_arg(model), integer(cap, "cap", low=1)
     T, S = _run(part, model, collect_all=True)
     if not S.goals:
         return [FeederDesign(part=part, model=model, feasible=False, reason=_reason(T, model),

@@ -8,7 +8,7 @@ Examples
 >>> FeederModel(exit="curved")
 Traceback (most recent call last):
 ...
-ValueError: 'curved' is not a valid exit model, must be one of band, belt, fence
+feeder_opt.errors.InvalidArgumentError: 'curved' is not a valid exit model, must be one of band, belt, fence
 """
 
 from __future__ import annotations
@@ -16,10 +16,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..errors import InvalidArgumentError
 from ..mechanics.exits import check_exit
+from ..validate import integer, number
 from ..mechanics.push import friction_angle
 
-__all__ = ["FeederModel"]
+__all__ = ["FeederModel", "MAX_GRID_ANGLES"]
+
+#: At most this many fence angles in the grid: 20:70 in steps of 0.05 deg. (The search's
+#: tables grow with the grid: 2001 angles took 13 s and 0.56 GB on a 15-vertex part.)
+MAX_GRID_ANGLES = 1001
 
 
 @dataclass(frozen=True)
@@ -51,17 +57,25 @@ class FeederModel:
     time_limit: float | None = None
 
     def __post_init__(self):
-        if not (isinstance(self.friction, (int, float)) and math.isfinite(self.friction) and self.friction >= 0):
-            raise ValueError(f"friction must be a finite number >= 0, got {self.friction!r}")
-        if not (0 < self.angle_min <= self.angle_max < 90):
-            raise ValueError(f"angle range must satisfy 0 < min <= max < 90, got {self.angle_min}:{self.angle_max}")
-        if not (self.angle_step > 0 and math.isfinite(self.angle_step)):
-            raise ValueError(f"angle step must be > 0, got {self.angle_step!r}")
-        check_exit(self.exit)
-        if not (isinstance(self.max_fences, int) and self.max_fences >= 1):
-            raise ValueError(f"max_fences must be an integer >= 1, got {self.max_fences!r}")
-        if self.time_limit is not None and not self.time_limit > 0:
-            raise ValueError(f"time limit must be > 0 seconds, got {self.time_limit!r}")
+        mu, lo, hi, step = (number(getattr(self, k), k) for k in ("friction", "angle_min", "angle_max", "angle_step"))
+        limit = None if self.time_limit is None else number(self.time_limit, "time_limit")
+        if not (math.isfinite(mu) and mu >= 0):
+            raise InvalidArgumentError(f"friction must be a finite number >= 0, got {self.friction!r}")
+        if not (0 < lo <= hi < 90):
+            raise InvalidArgumentError(f"angle range must satisfy 0 < min <= max < 90, got {self.angle_min}:{self.angle_max}")
+        if not (step > 0 and math.isfinite(step)):
+            raise InvalidArgumentError(f"angle step must be > 0, got {self.angle_step!r}")
+        values = {"friction": mu, "angle_min": lo, "angle_max": hi, "angle_step": step, "exit": check_exit(self.exit),
+                  "max_fences": integer(self.max_fences, "max_fences", low=1), "time_limit": limit}
+        if limit is not None and not (limit > 0 and not math.isnan(limit)):
+            raise InvalidArgumentError(f"time limit must be > 0 seconds, got {self.time_limit!r}")
+        for key, value in values.items():  # numpy scalars become plain floats and ints
+            object.__setattr__(self, key, value)
+        n = (self.angle_max - self.angle_min) / self.angle_step + 1  # inf for a subnormal step
+        if n > MAX_GRID_ANGLES + 1e-6:
+            raise InvalidArgumentError(
+                f"the angle grid {self.angle_min:g}:{self.angle_max:g} in steps of {self.angle_step:g} has {n:.4g} "
+                f"angles, more than the {MAX_GRID_ANGLES} allowed (memory grows with it); use a larger step")
 
     def magnitudes(self) -> list[float]:
         """Grid values of ``|gamma|``, jamming ones (``<= atan(mu)``) dropped, increasing."""

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import VerificationError
+from ..errors import InvalidArgumentError, VerificationError
 from ..geometry.angles import wrap180
 from ..geometry.polygon import Part
 from ..mechanics.exits import clean_exit, next_contact_arc
@@ -33,10 +33,10 @@ def _check_sequence(fences, mu: float) -> None:
 
     for a, b in zip(fences, fences[1:]):
         if (a > 0) == (b > 0):
-            raise ValueError(f"fence sides must alternate, got {a:g} then {b:g}")
+            raise InvalidArgumentError(f"fence sides must alternate, got {a:g} then {b:g}")
     for g in fences:
         if not 0 < abs(g) < 90 or jams(g, mu):
-            raise ValueError(f"fence angle {g:g} is not usable (0 < |gamma| < 90, no jam at mu={mu:g})")
+            raise InvalidArgumentError(f"fence angle {g:g} is not usable (0 < |gamma| < 90, no jam at mu={mu:g})")
 
 
 def edge_sets(part: Part, mu: float, exit: str, fences) -> list[list[int]]:
@@ -100,7 +100,12 @@ def verify_design(part: Part, mu: float, exit: str, fences, *, n_samples: int = 
     VerificationError
         If the final set holds more than one edge up to symmetry.
     """
-    fences = [float(g) for g in fences]
+    from ..mechanics.exits import check_exit
+    from ..validate import fences_arg, integer, part_arg, real
+
+    part, mu, fences = part_arg(part), real(mu, "friction", low=0.0), fences_arg(fences)
+    check_exit(exit)
+    n_samples, band_samples = integer(n_samples, "n_samples", low=2), integer(band_samples, "band_samples", low=1)
     _check_sequence(fences, mu)
     pfs = _pfs(part, mu)
     pf = pfs[1 if fences[0] > 0 else -1]
