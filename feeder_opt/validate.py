@@ -91,6 +91,10 @@ def text(value, name: str, *, optional: bool = False) -> str | None:
         return None
     if not isinstance(value, str):
         raise ArgumentTypeError(f"{name} must be a string, got {_got(value)}")
+    from .io.safe_text import has_surrogate
+
+    if has_surrogate(value):
+        raise InvalidArgumentError(f"{name} holds a lone UTF-16 surrogate, which is not text")
     return value
 
 

@@ -61,8 +61,14 @@ def robust_options():
 
 
 def build_model(friction, angles, angle_step, exit_model, max_fences, time_limit) -> FeederModel:
-    return FeederModel(friction=friction, angle_min=angles[0], angle_max=angles[1], angle_step=angle_step,
-                       exit=exit_model, max_fences=max_fences, time_limit=time_limit)
+    """The model of the options; a combination the model refuses (a grid too fine) is a usage error."""
+    from ..errors import InvalidArgumentError
+
+    try:
+        return FeederModel(friction=friction, angle_min=angles[0], angle_max=angles[1], angle_step=angle_step,
+                           exit=exit_model, max_fences=max_fences, time_limit=time_limit)
+    except InvalidArgumentError as e:
+        raise click.UsageError(f"--angles/--angle-step: {e}") from None
 
 
 def build_uncertainty(friction_range, com_radius, prefer):

@@ -21,10 +21,12 @@ from ..errors import ModelFormatError
 from ..geometry.polygon import Part, make_part
 from ..validate import path_like
 from .jsonin import json_type_name, read_json_file
+from .safe_text import has_surrogate, printable
 
 __all__ = ["read_part", "part_from_dict", "SUPPORTED_SUFFIXES"]
 
 SUPPORTED_SUFFIXES = (".json",)
+MAX_UNITS_CHARS = 16  # units are printed beside every length
 
 
 def _points(value, label: str, key: str) -> list:
@@ -62,10 +64,16 @@ def part_from_dict(data, *, source: str | None = None, symmetry_tol: float | Non
     for key in ("name", "units", "description"):
         if key in data and not isinstance(data[key], str):
             raise ModelFormatError(f"{label}: '{key}' must be a string, got {json_type_name(data[key])}")
+        if key in data and has_surrogate(data[key]):
+            raise ModelFormatError(f"{label}: '{key}' holds a lone UTF-16 surrogate, which is not text")
+    units = data.get("units", "mm")
+    if not (units.isprintable() and 0 < len(units) <= MAX_UNITS_CHARS):
+        raise ModelFormatError(f"{label}: 'units' must be a unit name such as mm (1 to {MAX_UNITS_CHARS} "
+                               f"printable characters), got {printable(units[:40])!r}")
     default_name = os.path.splitext(os.path.basename(source))[0] if source else "part"
     return make_part(
         vertices, com=com, holes=holes, name=data.get("name", default_name),
-        units=data.get("units", "mm"), source=source, description=data.get("description", ""),
+        units=units, source=source, description=data.get("description", ""),
         symmetry_tol=symmetry_tol,
     )
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import unicodedata
 
-__all__ = ["printable", "csv_cell", "csv_uncell", "FORMULA_STARTS"]
+__all__ = ["printable", "csv_cell", "csv_uncell", "has_surrogate", "FORMULA_STARTS"]
 
 #: First characters a spreadsheet may read as the start of a formula (OWASP).
 FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
@@ -53,3 +53,12 @@ def csv_cell(text: str) -> str:
 def csv_uncell(text: str) -> str:
     """The text :func:`csv_cell` was given."""
     return text[1:] if text.startswith("'") and text[1:].startswith(FORMULA_STARTS + ("'",)) else text
+
+
+def has_surrogate(text: str) -> bool:
+    """Whether ``text`` holds a lone UTF-16 surrogate (JSON's ``"\\ud800"``), which cannot be written as UTF-8."""
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return True
+    return False

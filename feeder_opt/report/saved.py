@@ -23,6 +23,7 @@ from ..errors import ModelFormatError, VerificationError
 from ..geometry.polygon import check_symmetry_tol
 from ..io.design_json import DESIGN_SCHEMA
 from ..io.jsonin import json_type_name, read_json_file
+from ..io.safe_text import has_surrogate
 from ..io.parts import read_part
 from ..search import FeederModel, Fence, design_from_fences
 from ..search.design import FeederDesign
@@ -52,8 +53,10 @@ class _Doc:
         v = obj[key]
         if not isinstance(v, kinds) or (isinstance(v, bool) and bool not in kinds):
             self.fail(f"'{path}' must be {self._what(kinds)}, got {json_type_name(v)}")
-        if isinstance(v, Real) and not isinstance(v, bool) and not math.isfinite(v):
-            self.fail(f"'{path}' must be a finite number, got {v!r}")
+        if isinstance(v, Real) and not isinstance(v, bool):
+            _number(self, path, v)
+        if isinstance(v, str) and has_surrogate(v):
+            self.fail(f"'{path}' holds a lone UTF-16 surrogate, which is not text")
         return v
 
     @staticmethod
@@ -61,6 +64,19 @@ class _Doc:
         names = {Real: "a number", str: "a string", list: "a list", dict: "an object", bool: "true or false",
                  int: "an integer", type(None): "null"}
         return " or ".join(names.get(k, k.__name__) for k in kinds)
+
+
+def _number(doc: _Doc, path: str, v) -> float:
+    """``v`` as a finite float, else the file's one-line error naming ``path``."""
+    if not isinstance(v, Real) or isinstance(v, bool):
+        doc.fail(f"'{path}' must be a number, got {json_type_name(v)}")
+    try:
+        x = float(v)
+    except OverflowError:
+        x = math.inf
+    if not math.isfinite(x):
+        doc.fail(f"'{path}' must be a finite number, got {str(v)[:20]}")
+    return x
 
 
 def _read(path: str) -> _Doc:
@@ -147,7 +163,7 @@ def _robust(doc: _Doc, design):
                           preference=g("preference", str, "margin"))
     except (ValueError, TypeError) as e:
         doc.fail(f"robust: {e}")
-    floats = lambda key: tuple(float(x) for x in g(key, list, []) if isinstance(x, Real))  # noqa: E731
+    floats = lambda key: tuple(_number(doc, f"robust.{key}[{i}]", x) for i, x in enumerate(g(key, list, [])))  # noqa: E731
     margin, grid = g("margin_deg", (Real, type(None))), g("grid_margin_deg", (Real, type(None)))
     return RobustResult(
         status=doc.get(r, "status", "robust.status", str), design=design,
@@ -176,7 +192,7 @@ def load_design(path):
     if not feasible:
         reason = doc.get(doc.data, "reason", "reason", str, optional=True, default="")
         design = FeederDesign(part=part, model=model, feasible=False, reason=reason, **stats)
-        return design, _robust(doc, design)
+        return _checked(doc, design, _robust(doc, design))
     if not fences:
         doc.fail("'fences' is empty but 'feasible' is true")
     try:
@@ -187,4 +203,11 @@ def load_design(path):
         detail = str(e).removeprefix(f"{part.source}: ")
         doc.fail(f"the saved fences no longer orient the part in {part.source} ({detail})")
     design = replace(design, fences=tuple(Fence(f.angle, m) for f, (_, m) in zip(design.fences, fences)))
-    return design, _robust(doc, design)
+    return _checked(doc, design, _robust(doc, design))
+
+
+def _checked(doc: _Doc, design, robust):
+    from .checks import check_saved
+
+    check_saved(doc.label, design, robust)  # what the report prints as fact, in range
+    return design, robust
