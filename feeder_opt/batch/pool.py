@@ -16,6 +16,7 @@ from ..geometry.polygon import Part, check_symmetry_tol
 from ..io.parts import SUPPORTED_SUFFIXES
 from ..mechanics.exits import EXIT_MODELS
 from ..search.model import FeederModel
+from .lifeline import watch_parent
 from .jobs import (
     BatchResult,
     _Job,
@@ -28,7 +29,9 @@ from . import jobs as _jobs
 
 
 # ----------------------------------------------------------------------------- the pool
-def _init_worker(robust: bool) -> None:
+def _init_worker(robust: bool, batch_pid: int | None = None) -> None:
+    if batch_pid is not None:
+        watch_parent(batch_pid)  # a SIGKILLed batch leaves no worker behind
     _jobs._IN_WORKER = True  # read by the jobs' own alarm (jobs._hard_limit)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and stops the workers
     if robust:  # import the solvers once per worker, not inside the first part's time
@@ -39,14 +42,14 @@ def _init_worker(robust: bool) -> None:
 def _context():
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")  # no fork() of a threaded parent; cheap workers
-        ctx.set_forkserver_preload(["feeder_opt.batch.pool"])
+        ctx.set_forkserver_preload(["feeder_opt.batch.lifeline", "feeder_opt.batch.pool"])
         return ctx
     return multiprocessing.get_context()
 
 
 def _new_pool(workers: int, settings: _Settings) -> ProcessPoolExecutor:
     return ProcessPoolExecutor(max_workers=workers, mp_context=_context(), initializer=_init_worker,
-                               initargs=(settings.robust,))
+                               initargs=(settings.robust, os.getpid()))
 
 
 def _processes(pool) -> list:
