@@ -75,10 +75,10 @@ def _numbers(text: str) -> bool:
 
 def _csv_text(row: dict) -> str:
     """One CSV line; a text cell that a spreadsheet could run as a formula gets a leading ``'`` (OWASP)."""
-    buf = io.StringIO()
-    csv.writer(buf, lineterminator="\n").writerow(
+    buf = io.StringIO()  # "\r\n" so that a field holding a lone "\r" is quoted too; the file uses "\n"
+    csv.writer(buf, lineterminator="\r\n").writerow(
         [row[c] if _numbers(row[c]) else csv_cell(row[c]) for c in CSV_COLUMNS])
-    return buf.getvalue()
+    return buf.getvalue()[:-2] + "\n"
 
 
 def _entry(record: dict, fmt: str) -> _Entry:
