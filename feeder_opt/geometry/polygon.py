@@ -28,8 +28,8 @@ __all__ = ["Part", "HullGeometry", "make_part", "hull_geometry", "normal_asymmet
            "check_symmetry_tol", "MAX_SYMMETRY_TOL"]
 
 MAX_SYMMETRY_TOL = 0.01  # a looser "symmetry" would symmetrise a part that is visibly not
-MAX_COORDINATE = 1e150  # its square, an area, stays a finite float
-MIN_SIZE = 1e-150  # a part at least this wide has an area that is not rounded to 0
+MAX_COORDINATE = 1e100  # its cube (the centroid integral) stays a finite float
+MIN_SIZE = 1e-100  # ... and is not rounded to 0
 
 
 def check_symmetry_tol(value: float | None) -> float:
@@ -236,7 +236,7 @@ def _as_coordinates(ring, label: str, what: str) -> np.ndarray:
         raw = np.asarray(ring)
     except ValueError:  # ragged
         raise _fail(label, f"{what} must be a list of [x, y] pairs") from None
-    if raw.dtype.kind == "b" or (not isinstance(ring, np.ndarray) and raw.dtype.kind in "iu" and any(
+    if raw.dtype.kind == "b" or (raw.ndim == 2 and not isinstance(ring, np.ndarray) and raw.dtype.kind in "iu" and any(
             isinstance(c, (bool, np.bool_)) for c in _flat(ring))):
         raise ArgumentTypeError(f"{label}: {what} coordinates must be real numbers, got true/false")
     if raw.dtype.kind not in "iuf" and not (raw.dtype.kind == "O" and all(
@@ -254,11 +254,11 @@ def _check_scale(a: np.ndarray, label: str, what: str) -> None:
     """Coordinates whose squares (areas) would overflow or underflow a float are refused, saying so."""
     big = float(np.abs(a).max())
     if big > MAX_COORDINATE:
-        raise _fail(label, f"{what} has coordinates up to {big:.3g}: beyond {MAX_COORDINATE:g} areas overflow "
+        raise _fail(label, f"{what} has coordinates up to {big:.3g}: beyond {MAX_COORDINATE:g} its area integrals overflow "
                            f"floating point; use larger units")
     size = float(np.ptp(a, axis=0).max())
     if 0 < size < MIN_SIZE:
-        raise _fail(label, f"{what} is only {size:.3g} across: below {MIN_SIZE:g} areas underflow floating point; "
+        raise _fail(label, f"{what} is only {size:.3g} across: below {MIN_SIZE:g} its area integrals underflow floating point; "
                            f"use smaller units")
 
 
@@ -452,7 +452,7 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
         c = poly.centroid
         com_arr, given = np.array([c.x, c.y]), False
     else:
-        com_arr = np.asarray(com, dtype=float)
+        com_arr = _as_coordinates(com, label, "com")
         if com_arr.shape != (2,):
             raise _fail(label, "com must be a pair [x, y]")
         if not np.isfinite(com_arr).all():
