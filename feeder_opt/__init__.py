@@ -6,10 +6,13 @@ jinja2 nor click.
 
 from .constants import Tolerances, tol
 from .errors import (
+    ArgumentTypeError,
     FeederError,
+    InvalidArgumentError,
     InvalidPartError,
     ModelFormatError,
     NoFeederError,
+    OutputError,
     SearchLimitError,
     SolverError,
     VerificationError,
@@ -25,15 +28,18 @@ from .search import FeederDesign, FeederModel, Fence, shortest_feeder, shortest_
 __version__ = "0.1.0"
 
 __all__ = [
+    "ArgumentTypeError",
     "EXIT_MODELS",
     "FeederDesign",
     "FeederError",
     "FeederModel",
     "Fence",
     "FenceLength",
+    "InvalidArgumentError",
     "InvalidPartError",
     "ModelFormatError",
     "NoFeederError",
+    "OutputError",
     "Part",
     "PartAnalysis",
     "PushFunction",
