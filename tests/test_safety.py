@@ -141,6 +141,22 @@ def test_stdout_on_a_full_device_is_exit_1(tmp_path, args):
     assert r.stderr == "error: <stdout>: cannot write (No space left on device)\n"
 
 
+@pytest.mark.parametrize("into", ["pipe", "file"])
+def test_json_to_dev_stdout_goes_to_stdout_and_leaves_it_what_it_was(tmp_path, into):
+    part, dev_stdout = _square(tmp_path), tmp_path / "stdout"
+    dev_stdout.symlink_to("/proc/self/fd/1")  # what /dev/stdout is, made here
+    cmd = [*FEEDER_OPT, "design", str(part), "--json", str(dev_stdout)]
+    if into == "pipe":
+        out = subprocess.run(cmd, stdout=subprocess.PIPE, text=True, cwd=ROOT, timeout=120).stdout
+    else:
+        with open(tmp_path / "redirected.txt", "w") as fh:
+            subprocess.run(cmd, stdout=fh, cwd=ROOT, timeout=120, check=True)
+        out = (tmp_path / "redirected.txt").read_text()
+        assert not (tmp_path / "redirected.txt").is_symlink()
+    assert out.startswith('{\n  "schema": "feeder-opt.design/1"')
+    assert "-fence feeder for part" in out  # the table still follows on the same stdout
+
+
 # ----------------------------------------------------------------------------- an output that is an input
 @pytest.mark.parametrize("how", ["same", "symlink", "hardlink"])
 def test_an_output_that_is_the_input_is_a_usage_error(tmp_path, how):

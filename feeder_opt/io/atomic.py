@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import contextlib
 import errno
+import io
 import os
 import stat
 import sys
@@ -121,20 +122,39 @@ def write_bytes_atomic(target, data: bytes) -> None:
         left as it was.
     """
     label = os.fspath(target)
-    real = os.path.realpath(label)  # follows every link: the link stays, its target is replaced
     try:
-        mode = os.stat(real).st_mode
+        st = os.stat(label)  # follows links, also /dev/stdout's /proc/self/fd/1
     except FileNotFoundError:
-        mode = None
+        st = None  # a new file, or a link to one
     except OSError as e:
         raise OutputError(f"{label}: cannot write ({_why(e)})") from None
-    if mode is None or stat.S_ISREG(mode):
-        _replace(label, real, data)
+    mode = None if st is None else st.st_mode
+    if st is not None and _is_stdout(st):  # --json /dev/stdout: this process's own stdout, whatever it is
+        _write_stdout_bytes(label, data)
+    elif mode is None or stat.S_ISREG(mode):
+        _replace(label, os.path.realpath(label), data)  # the link stays, the file it names is replaced
     elif stat.S_ISCHR(mode) or stat.S_ISFIFO(mode):
-        _write_through(label, real, data)
+        _write_through(label, label, data)
     else:
         kind = "a directory" if stat.S_ISDIR(mode) else "a block device" if stat.S_ISBLK(mode) else "not a file"
         raise OutputError(f"{label}: is {kind}; refusing to write over it")
+
+
+def _is_stdout(st: os.stat_result) -> bool:
+    try:
+        out = os.fstat(sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError, io.UnsupportedOperation):
+        return False
+    return (out.st_dev, out.st_ino) == (st.st_dev, st.st_ino)
+
+
+def _write_stdout_bytes(label: str, data: bytes) -> None:
+    try:
+        sys.stdout.flush()
+        _write_all(sys.stdout.fileno(), data)
+    except OSError as e:
+        _silence_stdout()
+        raise OutputError(f"{label}: cannot write ({_why(e)})") from None
 
 
 def _silence_stdout() -> None:
