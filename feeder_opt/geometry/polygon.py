@@ -42,9 +42,9 @@ def check_symmetry_tol(value: float | None) -> float:
     ArgumentTypeError
         It is not a real number.
     """
-    from ..validate import real
+    from ..validate import number
 
-    rel = tol.symmetry_rel if value is None else real(value, "symmetry_tol")
+    rel = tol.symmetry_rel if value is None else number(value, "symmetry_tol")
     if not 0 < rel <= MAX_SYMMETRY_TOL:
         raise InvalidArgumentError(f"symmetry tolerance must be in (0, {MAX_SYMMETRY_TOL:g}], got {value!r}")
     return rel

@@ -185,12 +185,14 @@ def fence_length(part: Part, gamma: float, mu: float, margin_deg: float = 1.0) -
         (a ``ValueError``) On a bad angle or margin, a jamming fence, a part that tumbles on this
         side, or a margin so wide that no start orientation is left.
     """
-    from ..validate import part_arg, real
+    from ..validate import number, part_arg, real
 
-    part, gamma, mu = part_arg(part), real(gamma, "gamma"), real(mu, "friction", low=0.0)
-    margin_deg = real(margin_deg, "margin_deg", low=0.0, low_open=True)
-    if not 0.0 < abs(gamma) < 90.0:
+    part, gamma, mu = part_arg(part), number(gamma, "gamma"), real(mu, "friction", low=0.0)
+    margin_deg = number(margin_deg, "margin_deg")
+    if not (math.isfinite(gamma) and 0.0 < abs(gamma) < 90.0):
         raise InvalidArgumentError(f"fence angle must satisfy 0 < |gamma| < 90, got {gamma!r}")
+    if not (math.isfinite(margin_deg) and margin_deg > 0.0):
+        raise InvalidArgumentError(f"margin_deg must be a finite number > 0, got {margin_deg!r}")
     if jams(gamma, mu):
         raise InvalidArgumentError(f"a fence at {gamma:g} degrees jams parts at mu={mu:g} (|gamma| <= atan(mu) = {friction_angle(mu):.6g})")
     side = 1 if gamma > 0 else -1

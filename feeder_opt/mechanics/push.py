@@ -183,9 +183,12 @@ def push_function(part: Part, side: int, mu: float) -> PushFunction:
     mu : float
         Fence friction, ``mu >= 0``.
     """
-    from ..validate import part_arg, real, side_arg
+    from ..errors import InvalidArgumentError
+    from ..validate import number, part_arg, side_arg
 
-    part, side, mu = part_arg(part), side_arg(side), real(mu, "friction", low=0.0)
+    part, side, mu = part_arg(part), side_arg(side), number(mu, "friction")
+    if not (mu >= 0 and math.isfinite(mu)):
+        raise InvalidArgumentError(f"friction must be a finite number >= 0, got {mu!r}")
     g = part.geometry
     m, s = g.m, g.symmetry
     k = m // s
