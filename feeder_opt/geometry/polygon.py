@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import re
-from numbers import Real
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -21,15 +20,14 @@ from shapely.geometry import LinearRing, Point, Polygon
 from shapely.validation import explain_validity
 
 from ..constants import tol
-from ..errors import ArgumentTypeError, InvalidArgumentError, InvalidPartError
+from ..errors import InvalidArgumentError, InvalidPartError
 from .angles import angle_of, wrap180, wrap360
+from .coords import as_coordinates as _as_coordinates, check_scale as _check_scale
 
 __all__ = ["Part", "HullGeometry", "make_part", "hull_geometry", "normal_asymmetry_deg", "near_symmetry",
            "check_symmetry_tol", "MAX_SYMMETRY_TOL"]
 
 MAX_SYMMETRY_TOL = 0.01  # a looser "symmetry" would symmetrise a part that is visibly not
-MAX_COORDINATE = 1e100  # its cube (the centroid integral) stays a finite float
-MIN_SIZE = 1e-100  # ... and is not rounded to 0
 
 
 def check_symmetry_tol(value: float | None) -> float:
@@ -221,45 +219,6 @@ def hull_geometry(part: Part) -> HullGeometry:
 
 def _fail(label: str, problem: str) -> InvalidPartError:
     return InvalidPartError(f"{label}: {problem}")
-
-
-def _flat(ring):
-    for v in ring:
-        yield from (v if isinstance(v, (list, tuple)) else (v,))
-
-
-def _as_coordinates(ring, label: str, what: str) -> np.ndarray:
-    """``ring`` as a float array; strings, bools and other non-numbers are a type error."""
-    if isinstance(ring, (str, bytes)) or ring is None:
-        raise ArgumentTypeError(f"{label}: {what} must be a sequence of [x, y] number pairs, got {type(ring).__name__}")
-    try:
-        raw = np.asarray(ring)
-    except ValueError:  # ragged
-        raise _fail(label, f"{what} must be a list of [x, y] pairs") from None
-    if raw.dtype.kind == "b" or (raw.ndim == 2 and not isinstance(ring, np.ndarray) and raw.dtype.kind in "iu" and any(
-            isinstance(c, (bool, np.bool_)) for c in _flat(ring))):
-        raise ArgumentTypeError(f"{label}: {what} coordinates must be real numbers, got true/false")
-    if raw.dtype.kind not in "iuf" and not (raw.dtype.kind == "O" and all(
-            isinstance(c, Real) and not isinstance(c, bool) for c in raw.ravel())):
-        if raw.size == 0:
-            return np.zeros((0, 2))
-        raise ArgumentTypeError(f"{label}: {what} coordinates must be real numbers, got {raw.dtype.name} values")
-    try:
-        return np.array(raw, dtype=float)
-    except OverflowError:  # an integer beyond 1.8e308
-        raise _fail(label, f"{what} has a coordinate too large for a floating-point number (above 1.8e308)") from None
-
-
-def _check_scale(a: np.ndarray, label: str, what: str) -> None:
-    """Coordinates whose squares (areas) would overflow or underflow a float are refused, saying so."""
-    big = float(np.abs(a).max())
-    if big > MAX_COORDINATE:
-        raise _fail(label, f"{what} has coordinates up to {big:.3g}: beyond {MAX_COORDINATE:g} its area integrals overflow "
-                           f"floating point; use larger units")
-    size = float(np.ptp(a, axis=0).max())
-    if 0 < size < MIN_SIZE:
-        raise _fail(label, f"{what} is only {size:.3g} across: below {MIN_SIZE:g} its area integrals underflow floating point; "
-                           f"use smaller units")
 
 
 def _clean_ring(ring, label: str, what: str) -> np.ndarray:
