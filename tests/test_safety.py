@@ -7,7 +7,6 @@ needs root; those tests skip otherwise); /dev/full is only ever written to.
 from __future__ import annotations
 
 import csv
-import io
 import json
 import os
 import shutil
