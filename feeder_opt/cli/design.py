@@ -167,7 +167,7 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
     """The shortest fence feeder for PART (MODEL.md), verified by simulation.
 
     Exit codes: 0 found, 1 invalid input, 2 usage error, 3 no feeder within
-    --max-fences (the JSON then says "feasible": false).
+    --max-fences (the JSON then says "feasible": false), 130 interrupted.
     """
     refuse_overwriting_inputs({"--json": json_out, "--report": report_out}, [part])
     p = read_part(part, symmetry_tol=symmetry_tol)
