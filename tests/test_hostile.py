@@ -251,6 +251,7 @@ TAMPERED = [
     ("states-negative", lambda d: d["stats"].update(states=-1), "'stats.states' must be in"),
     ("seconds", lambda d: d["stats"].update(seconds=1e300), "'stats.seconds' must be in"),
     ("seconds-type", lambda d: d["stats"].update(seconds=[1]), "'stats.seconds' must be a number"),
+    ("max-fences", lambda d: d["model"].update(max_fences=10**7), "'model.max_fences' must be in"),
     ("fence-margin", lambda d: d["fences"][0].update(margin_deg=-1), "'fences[0].margin_deg' must be in"),
     ("surrogate", lambda d: d["robust"].update(message="\ud800"), "lone UTF-16 surrogate"),
 ]

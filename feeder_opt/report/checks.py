@@ -20,10 +20,11 @@ import re
 
 from ..errors import ModelFormatError
 
-__all__ = ["check_range", "check_saved", "MAX_STATES", "MAX_SECONDS"]
+__all__ = ["check_range", "check_saved", "MAX_STATES", "MAX_SECONDS", "MAX_FENCES"]
 
 MAX_STATES = 10**12  # far beyond what a search could explore
 MAX_SECONDS = 1e7  # about 116 days
+MAX_FENCES = 10**6  # a depth limit no belt could hold
 _WORD = re.compile(r"[A-Za-z0-9_ .:-]{0,40}")
 
 
@@ -45,6 +46,7 @@ def _short_word(label: str, key: str, value: str) -> None:
 
 
 def _check_stats(label: str, design) -> None:
+    check_range(label, "model.max_fences", design.model.max_fences, 1, MAX_FENCES, high_open=False)
     for key in ("states", "expanded"):
         check_range(label, f"stats.{key}", getattr(design, key), 0, MAX_STATES, high_open=False)
     check_range(label, "stats.seconds", design.seconds, 0.0, MAX_SECONDS, high_open=False)
