@@ -6,11 +6,14 @@ jinja2, click nor the batch pool (``design_many`` is imported on first use).
 
 from .constants import Tolerances, tol
 from .errors import (
+    ArgumentTypeError,
     FeederError,
+    InvalidArgumentError,
     InvalidPartError,
     LayoutFitError,
     ModelFormatError,
     NoFeederError,
+    OutputError,
     SearchLimitError,
     SolverError,
     VerificationError,
@@ -33,16 +36,19 @@ def __getattr__(name: str):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = [
+    "ArgumentTypeError",
     "EXIT_MODELS",
     "FeederDesign",
     "FeederError",
     "FeederModel",
     "Fence",
     "FenceLength",
+    "InvalidArgumentError",
     "InvalidPartError",
     "LayoutFitError",
     "ModelFormatError",
     "NoFeederError",
+    "OutputError",
     "Part",
     "PartAnalysis",
     "PushFunction",

@@ -15,6 +15,7 @@ from ..io.parts import read_part
 from ..textfmt import coord_text, length_text, plural
 from . import report_errors
 from .options import cad_options, friction_option, json_option, symmetry_tol_option
+from .guard import refuse_overwriting_inputs, shown
 
 __all__ = ["command", "render_analysis"]
 
@@ -27,21 +28,21 @@ def _deg(a: float) -> str:
 
 
 def _length(x: float, units: str) -> str:
-    return length_text(x, units)
+    return length_text(x, shown(units))
 
 
 def _part_table(a: PartAnalysis) -> Table:
     p = a.part
-    t = Table(title=f"part {p.name}", show_header=False, title_justify="left")
+    t = Table(title=f"part {shown(p.name)}", show_header=False, title_justify="left")
     t.add_column("what", style="bold")
     t.add_column("value")
-    t.add_row("source", p.source or "-")
+    t.add_row("source", shown(p.source or "-"))
     if p.read_options:  # a DXF or SVG drawing: how it was read
         o = dict(p.read_options)
         what = "layer" if o["format"] == "dxf" else "element"
-        pick = f", {what} {o['found_in']}" if o.get("found_in") else ""
-        t.add_row("read as", f"{o['format'].upper()}, {p.units}, chord tolerance {o['chord_tol']:g}{pick}"
-                  + (f"; {p.description}" if p.description else ""))
+        pick = f", {what} {shown(str(o['found_in']))}" if o.get("found_in") else ""
+        t.add_row("read as", f"{o['format'].upper()}, {shown(p.units)}, chord tolerance {o['chord_tol']:g}{pick}"
+                  + (f"; {shown(p.description)}" if p.description else ""))
     t.add_row("vertices", f"{len(p.vertices)} (hull {len(p.hull)}, holes {len(p.holes)})")
     scale = p.geometry.radius
     hull = ", ".join(f"({coord_text(x, scale)}, {coord_text(y, scale)})" for x, y in p.hull[:_MAX_LISTED])
@@ -127,6 +128,7 @@ def command(part, friction, fence_angle, margin, symmetry_tol, chord_tol, layer,
     which each leaves a straight fence cleanly), the breakpoints, whether the
     part tumbles, knife-edge warnings, and the push a fence must give.
     """
+    refuse_overwriting_inputs({"--json": json_out}, [part])
     p = read_part(part, symmetry_tol=symmetry_tol, chord_tol=chord_tol, layer=layer, element=element)
     a = analyze_part(p, friction, fence_angle=fence_angle, margin_deg=margin)
     if json_out is not None:

@@ -17,6 +17,8 @@ from ..search import FeederModel, shortest_feeder
 from ..search.design import other_exit_results
 from ..textfmt import span_text
 from . import EXIT_NO_FEEDER, exit_with, report_errors
+from ..io.safe_text import printable
+from .guard import refuse_overwriting_inputs, shown
 from .layout import layout_options, write_design_layout
 from .options import AngleRange, cad_options, compose, design_options, json_option, report_option, symmetry_tol_option
 
@@ -82,8 +84,14 @@ def implied_robust(robust: bool, friction_range, com_radius, *more) -> bool:
 
 
 def build_model(friction, angles, angle_step, exit_model, max_fences, time_limit) -> FeederModel:
-    return FeederModel(friction=friction, angle_min=angles[0], angle_max=angles[1], angle_step=angle_step,
-                       exit=exit_model, max_fences=max_fences, time_limit=time_limit)
+    """The model of the options; a combination the model refuses (a grid too fine) is a usage error."""
+    from ..errors import InvalidArgumentError
+
+    try:
+        return FeederModel(friction=friction, angle_min=angles[0], angle_max=angles[1], angle_step=angle_step,
+                           exit=exit_model, max_fences=max_fences, time_limit=time_limit)
+    except InvalidArgumentError as e:
+        raise click.UsageError(f"--angles/--angle-step: {e}") from None
 
 
 def outline_tol_option():
@@ -119,7 +127,7 @@ def alternatives_line(part, model: FeederModel) -> str:
 
 def _fence_table(design, robust) -> Table:
     part = design.part
-    t = Table(title=f"{design.n_fences}-fence feeder for {part.name} ({EXIT_NAMES[design.model.exit]} exits, "
+    t = Table(title=f"{design.n_fences}-fence feeder for {shown(part.name)} ({EXIT_NAMES[design.model.exit]} exits, "
                     f"mu = {design.model.friction:g})", title_justify="left")
     t.add_column("#", justify="right")
     t.add_column("side")
@@ -212,8 +220,9 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
     stays within --angles (or up to --max-angle).
 
     Exit codes: 0 found, 1 invalid input, 2 usage error, 3 no feeder within
-    --max-fences (the JSON then says "feasible": false).
+    --max-fences (the JSON then says "feasible": false), 130 interrupted.
     """
+    refuse_overwriting_inputs({"--json": json_out, "--report": report_out, "--layout": layout_out}, [part])
     p = read_part(part, symmetry_tol=symmetry_tol, chord_tol=chord_tol, layer=layer, element=element)
     model = as_made_model(build_model(friction, angles, angle_step, exit_model, max_fences, time_limit),
                           outline_tol, com_radius)
@@ -243,7 +252,7 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
         lines = [f"{p.label}: no {EXIT_NAMES[model.exit]} feeder within {model.max_fences} fences"]
         lines += no_feeder_lines(design) + [f"note: {note}" for note in part_notes(p)]
         for line in lines:
-            click.echo(line, err=json_out == "-")
+            click.echo(printable(line), err=json_out == "-")
         exit_with(EXIT_NO_FEEDER)
     if json_out != "-":
         render_design(design, console, rres, n, capped)

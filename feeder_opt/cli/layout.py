@@ -75,7 +75,11 @@ def command(design_json, belt_width, clearance, out):
     from ..errors import ModelFormatError
     from ..report.saved import load_design
 
+    from .guard import refuse_overwriting_inputs
+
+    refuse_overwriting_inputs({"--out": out}, [design_json])
     design, _ = load_design(design_json)
+    refuse_overwriting_inputs({"--out": out}, [design.part.source])
     if not design.feasible:
         raise ModelFormatError(f"{design_json}: the design is not feasible, it has no fences to lay out")
     write_design_layout(design, out, belt_width, clearance)

@@ -20,8 +20,9 @@ from shapely.geometry import LinearRing, Point, Polygon
 from shapely.validation import explain_validity
 
 from ..constants import tol
-from ..errors import InvalidPartError
+from ..errors import InvalidArgumentError, InvalidPartError
 from .angles import angle_of, wrap180, wrap360
+from .coords import as_coordinates as _as_coordinates, check_scale as _check_scale
 
 __all__ = ["Part", "HullGeometry", "make_part", "hull_geometry", "normal_asymmetry_deg", "near_symmetry",
            "check_symmetry_tol", "MAX_SYMMETRY_TOL"]
@@ -34,12 +35,16 @@ def check_symmetry_tol(value: float | None) -> float:
 
     Raises
     ------
-    ValueError
-        It is not a number in ``(0, MAX_SYMMETRY_TOL]``.
+    InvalidArgumentError
+        (a ``ValueError``) It is not a number in ``(0, MAX_SYMMETRY_TOL]``.
+    ArgumentTypeError
+        It is not a real number.
     """
-    rel = tol.symmetry_rel if value is None else float(value)
+    from ..validate import number
+
+    rel = tol.symmetry_rel if value is None else number(value, "symmetry_tol")
     if not 0 < rel <= MAX_SYMMETRY_TOL:
-        raise ValueError(f"symmetry tolerance must be in (0, {MAX_SYMMETRY_TOL:g}], got {value!r}")
+        raise InvalidArgumentError(f"symmetry tolerance must be in (0, {MAX_SYMMETRY_TOL:g}], got {value!r}")
     return rel
 
 
@@ -230,7 +235,7 @@ def _fail(label: str, problem: str) -> InvalidPartError:
 
 
 def _clean_ring(ring, label: str, what: str) -> np.ndarray:
-    a = np.asarray(ring, dtype=float)
+    a = _as_coordinates(ring, label, what)
     if a.size == 0:
         raise _fail(label, f"{what} has 0 distinct vertices, needs at least 3")
     if a.ndim != 2 or a.shape[1] != 2:
@@ -239,6 +244,7 @@ def _clean_ring(ring, label: str, what: str) -> np.ndarray:
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise _fail(label, f"{what} vertex {i} has a non-finite coordinate")
+    _check_scale(a, label, what)
     size = float(np.ptp(a, axis=0).max()) or 1.0
     eps = tol.duplicate_rel * size
     keep = np.ones(len(a), dtype=bool)
@@ -246,8 +252,13 @@ def _clean_ring(ring, label: str, what: str) -> np.ndarray:
     keep &= step > eps  # drops consecutive duplicates and a repeated closing vertex
     if not keep.any():
         keep[0] = True
+    distinct = len(np.unique(a, axis=0))
     a = a[keep]
     if len(np.unique(a, axis=0)) < 3:
+        if distinct >= 3:  # real vertices merged: the outline is thinner than the duplicate tolerance
+            raise _fail(label, f"{what} is too thin: its vertices are within {tol.duplicate_rel:g} x its size "
+                               f"({size:.3g}) of each other, which is below feeder-opt's resolution, leaving "
+                               f"{len(np.unique(a, axis=0))} distinct vertices")
         raise _fail(label, f"{what} has {len(np.unique(a, axis=0))} distinct vertices, needs at least 3")
     return a
 
@@ -371,8 +382,11 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
     ------
     InvalidPartError
         With a one-line message naming ``source`` (or the name) and the problem.
-    ValueError
-        ``symmetry_tol`` is not in (0, 0.01].
+    InvalidArgumentError
+        (a ``ValueError``) ``symmetry_tol`` is not in (0, 0.01].
+    ArgumentTypeError
+        (a ``TypeError``) A coordinate is not a real number (a string, ``True``),
+        or ``name``, ``units``, ``source`` or ``description`` is not a string.
 
     Examples
     --------
@@ -381,6 +395,10 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
     ...
     feeder_opt.errors.InvalidPartError: bowtie.json: outline intersects itself near (0.5, 0.5)
     """
+    from ..validate import text
+
+    name, units, description = text(name, "name"), text(units, "units"), text(description, "description")
+    source = text(source, "source", optional=True)
     label = source or name or "<part>"
     rel = check_symmetry_tol(symmetry_tol)
     outline = _clean_ring(vertices, label, "outline")
@@ -410,7 +428,7 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
         c = poly.centroid
         com_arr, given = np.array([c.x, c.y]), False
     else:
-        com_arr = np.asarray(com, dtype=float)
+        com_arr = _as_coordinates(com, label, "com")
         if com_arr.shape != (2,):
             raise _fail(label, "com must be a pair [x, y]")
         if not np.isfinite(com_arr).all():

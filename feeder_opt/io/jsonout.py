@@ -18,14 +18,12 @@ from __future__ import annotations
 import json
 import math
 import os
-import stat
-import sys
-import tempfile
 
-from ..errors import FeederError
+from ..errors import OutputError
 from ..geometry.angles import wrap360
 from ..geometry.polygon import Part
 from ..mechanics.push import push_function
+from .atomic import write_bytes_atomic, write_stdout
 
 __all__ = [
     "ANALYSIS_SCHEMA",
@@ -36,6 +34,7 @@ __all__ = [
     "angle_out",
     "dumps",
     "length_out",
+    "size_out",
     "part_json",
     "part_shape_json",
     "write_bytes_atomic",
@@ -45,10 +44,6 @@ __all__ = [
 ANALYSIS_SCHEMA = "feeder-opt.analysis/1"
 ANGLE_DECIMALS = 9
 LENGTH_DECIMALS = 9
-
-
-class OutputError(FeederError, OSError):
-    """An output file could not be written (names the file and the reason)."""
 
 
 def angle_out(a: float) -> float:
@@ -62,6 +57,19 @@ def length_out(x: float) -> float:
     return round(float(x), LENGTH_DECIMALS) + 0.0
 
 
+def size_out(x: float, size: float) -> float:
+    """A coordinate or length of a part ``size`` across, rounded *relative* to that size.
+
+    :data:`LENGTH_DECIMALS` decimals for parts of size 1 and more, more for
+    smaller ones, so a part scaled by 1e-12 keeps its shape in the JSON:
+
+    >>> size_out(1.23456789012e-12, 2e-12), size_out(12.3456789012345, 20.0)
+    (1.23456789e-12, 12.345678901)
+    """
+    extra = max(0, -math.floor(math.log10(size))) if size > 0 and math.isfinite(size) else 0
+    return round(float(x), LENGTH_DECIMALS + extra) + 0.0
+
+
 def _angles(values) -> list:
     return sorted(angle_out(a) for a in values)
 
@@ -73,7 +81,7 @@ def _part_object(part: Part, left_deg, right_deg) -> dict:
         "units": part.units,
         "n_vertices": int(len(part.vertices)),
         "n_hull_vertices": int(len(part.hull)),
-        "com": [length_out(c) for c in part.com],
+        "com": [size_out(c, part.geometry.radius) for c in part.com],
         "symmetry": int(part.symmetry),
         "stable_edges_deg": {"left": _angles(left_deg), "right": _angles(right_deg)},
         "part_symmetry": int(part.part_symmetry),
@@ -149,8 +157,8 @@ def analysis_json(analysis) -> dict:
         "breakpoints_deg": {"left": _angles(a.left.breakpoints_deg), "right": _angles(a.right.breakpoints_deg)},
         "friction_angle_deg": length_out(a.friction_angle_deg),
         "hull": {
-            "vertices": [[length_out(x), length_out(y)] for x, y in part.hull],
-            "radius": length_out(g.radius),
+            "vertices": [[size_out(x, g.radius), size_out(y, g.radius)] for x, y in part.hull],
+            "radius": size_out(g.radius, g.radius),
         },
         "tumbles": {"left": a.left.tumbles, "right": a.right.tumbles},
         "sides": {"left": _side_json(a.left), "right": _side_json(a.right)},
@@ -172,22 +180,13 @@ def dumps(obj) -> str:
     return json.dumps(obj, indent=2, allow_nan=False) + "\n"
 
 
-def _file_mode(target: str) -> int:
-    """Keep an existing file's permissions; a new file gets the usual ``0o666 & ~umask``."""
-    try:
-        return stat.S_IMODE(os.stat(target).st_mode)
-    except OSError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
-
-
 def write_json_atomic(path_or_dash, obj) -> None:
     """Write ``obj`` as JSON to a file, or to stdout for ``"-"``.
 
     A file is written to a temporary file in the same directory and moved
     into place with :func:`os.replace`, so it is either the old file or the
-    whole new one, never half-written.
+    whole new one, never half-written (devices, FIFOs and links: see
+    :func:`~feeder_opt.io.atomic.write_bytes_atomic`).
 
     Raises
     ------
@@ -199,42 +198,12 @@ def write_json_atomic(path_or_dash, obj) -> None:
     text = dumps(obj)  # serialise first: a bad object writes nothing
     target = os.fspath(path_or_dash)
     if target == "-":
-        sys.stdout.write(text)
-        sys.stdout.flush()
+        write_stdout(text)
         return
     write_text_atomic(target, text)
 
 
 def write_text_atomic(target: str, text: str) -> None:
-    """Write ``text`` (UTF-8) atomically to ``target``: see :func:`write_bytes_atomic`."""
+    """Write ``text`` (UTF-8) safely to ``target``: see :func:`~feeder_opt.io.atomic.write_bytes_atomic`."""
     write_bytes_atomic(target, text.encode("utf-8"))
 
-
-def write_bytes_atomic(target: str, data: bytes) -> None:
-    """Write ``data`` to a temporary file beside ``target``, then rename it over ``target``.
-
-    The file is either the old one or the whole new one, never half-written.
-    Keeps an existing file's permissions (a new file gets ``0o666 & ~umask``).
-
-    Raises
-    ------
-    OutputError
-        The file cannot be written (names the file and the reason).
-    """
-    target = os.fspath(target)
-    directory = os.path.dirname(os.path.abspath(target))
-    tmp = None
-    try:
-        fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{os.path.basename(target)}.", suffix=".tmp")
-        os.chmod(tmp, _file_mode(target))
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, target)
-        tmp = None
-    except OSError as e:
-        raise OutputError(f"{target}: cannot write ({e.strerror or e})") from None
-    finally:
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)

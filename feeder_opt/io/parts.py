@@ -19,11 +19,14 @@ from numbers import Real
 
 from ..errors import ModelFormatError
 from ..geometry.polygon import Part, make_part
+from ..validate import path_like
 from .jsonin import json_type_name, read_json_file
+from .safe_text import has_surrogate, printable
 
 __all__ = ["read_part", "part_from_dict", "SUPPORTED_SUFFIXES"]
 
 SUPPORTED_SUFFIXES = (".json", ".dxf", ".svg")
+MAX_UNITS_CHARS = 16  # units are printed beside every length
 
 
 def _points(value, label: str, key: str) -> list:
@@ -69,10 +72,16 @@ def part_from_dict(data, *, source: str | None = None, symmetry_tol: float | Non
     for key in ("name", "units", "description"):
         if key in data and not isinstance(data[key], str):
             raise ModelFormatError(f"{label}: '{key}' must be a string, got {json_type_name(data[key])}")
+        if key in data and has_surrogate(data[key]):
+            raise ModelFormatError(f"{label}: '{key}' holds a lone UTF-16 surrogate, which is not text")
+    units = data.get("units", "mm")
+    if not (units.isprintable() and 0 < len(units) <= MAX_UNITS_CHARS):
+        raise ModelFormatError(f"{label}: 'units' must be a unit name such as mm (1 to {MAX_UNITS_CHARS} "
+                               f"printable characters), got {printable(units[:40])!r}")
     default_name = os.path.splitext(os.path.basename(source))[0] if source else "part"
     return make_part(
         vertices, com=com, holes=holes, name=data.get("name", default_name),
-        units=data.get("units", "mm"), source=source, description=data.get("description", ""),
+        units=units, source=source, description=data.get("description", ""),
         symmetry_tol=symmetry_tol,
     )
 
@@ -89,11 +98,14 @@ def read_part(path, *, symmetry_tol: float | None = None, chord_tol: float | Non
     Raises
     ------
     ModelFormatError
-        Unreadable, empty, not JSON, wrong keys or types.
+        Unreadable, not a regular file (a FIFO, a device), larger than
+        :data:`~feeder_opt.io.jsonin.MAX_INPUT_BYTES`, empty, not JSON, wrong keys or types.
+    ArgumentTypeError
+        ``path`` is not a path (``None``, a number, ...).
     InvalidPartError
         The outline is geometrically invalid.
     """
-    label = os.fspath(path)
+    label = path_like(path)
     ext = os.path.splitext(label)[1].lower()
     if ext not in SUPPORTED_SUFFIXES:
         raise ModelFormatError(f"{label}: unsupported part format '{ext or '(none)'}', must be one of {', '.join(SUPPORTED_SUFFIXES)}")

@@ -212,6 +212,9 @@ def push_function(part: Part, side: int, mu: float) -> PushFunction:
     mu : float
         Fence friction, ``mu >= 0``.
     """
+    from ..validate import number, part_arg, side_arg
+
+    part, side, mu = part_arg(part), side_arg(side), number(mu, "friction")
     if part.outline_tol > 0:
         from .tolerance import tolerant_push_function
 
@@ -221,10 +224,12 @@ def push_function(part: Part, side: int, mu: float) -> PushFunction:
 
 def nominal_push_function(part: Part, side: int, mu: float) -> PushFunction:
     """The push function of ``part`` exactly as drawn (docs/model.md section 2), whatever its outline tolerance."""
-    if side not in (1, -1):
-        raise ValueError(f"side must be +1 or -1, got {side!r}")
+    from ..errors import InvalidArgumentError
+    from ..validate import number, part_arg, side_arg
+
+    part, side, mu = part_arg(part), side_arg(side), number(mu, "friction")
     if not (mu >= 0 and math.isfinite(mu)):
-        raise ValueError(f"friction must be a finite number >= 0, got {mu!r}")
+        raise InvalidArgumentError(f"friction must be a finite number >= 0, got {mu!r}")
     g = part.geometry
     m, s = g.m, g.symmetry
     k = m // s
