@@ -32,7 +32,7 @@ EXIT_NO_FEEDER = 3
 
 CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"]}
 
-_COMMANDS = ("analyze", "design", "batch", "report")
+_COMMANDS = ("analyze", "design", "batch", "report", "simulate")
 
 
 def fail(error: BaseException | str, code: int = EXIT_INVALID) -> NoReturn:

@@ -1,0 +1,116 @@
+"""``feeder-opt simulate``: MuJoCo trials of a design, or of any fence sequence."""
+
+from __future__ import annotations
+
+import click
+
+from . import report_errors
+from .options import _finite, exit_option, friction_option, json_option, suffix_callback
+
+__all__ = ["command", "parse_fences", "simulation_options"]
+
+
+def parse_fences(ctx, param, value):
+    """``+70,-70,+45`` -> ``(70.0, -70.0, 45.0)``; a usage error otherwise."""
+    if value is None:
+        return None
+    try:
+        gammas = tuple(float(v) for v in value.split(","))
+    except ValueError:
+        raise click.BadParameter(f"'{value}' is not a list of fence angles such as +70,-70,+45",
+                                 ctx=ctx, param=param) from None
+    if not all(0 < abs(g) < 90 for g in gammas):
+        raise click.BadParameter(f"'{value}': every fence angle must satisfy 0 < |gamma| < 90", ctx=ctx, param=param)
+    if any((a > 0) == (b > 0) for a, b in zip(gammas, gammas[1:])):
+        raise click.BadParameter(f"'{value}': fence sides must alternate (+, -, + ...)", ctx=ctx, param=param)
+    return gammas
+
+
+def _positive(what):
+    return lambda ctx, p, v: _finite(v, p, ctx, what=what, low=0.0, low_ok=False)
+
+
+def _nonneg(what):
+    return lambda ctx, p, v: _finite(v, p, ctx, what=what, low=0.0)
+
+
+def simulation_options(f):
+    """Trials, seed, workers, support family and the physical settings."""
+    from ..simulate.feet import SUPPORT_FAMILIES
+
+    opts = [
+        click.option("--trials", type=click.IntRange(min=1), default=100, show_default=True, metavar="N",
+                     help="Number of trials."),
+        click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, metavar="S",
+                     help="Random seed: same seed, same numbers (any --workers)."),
+        click.option("--workers", type=click.IntRange(min=1), default=1, show_default=True, metavar="N",
+                     help="Worker processes."),
+        click.option("--support", type=click.Choice(SUPPORT_FAMILIES), default="mixed", show_default=True,
+                     help="Support-feet family (pressure distribution under the part)."),
+        click.option("--fence-friction", type=float, default=None, metavar="MU", callback=_nonneg("fence friction"),
+                     help="Physical part-fence friction (default: the model's mu)."),
+        click.option("--floor-friction", type=float, default=0.4, show_default=True, metavar="MU",
+                     callback=_nonneg("floor friction"), help="Part-belt friction."),
+        click.option("--belt-speed", type=float, default=100.0, show_default=True, metavar="MM_PER_S",
+                     callback=_positive("belt speed"), help="Belt speed in the part's units per second."),
+    ]
+    for o in reversed(opts):
+        f = o(f)
+    return f
+
+
+def _load(target, fences, friction, exit_model, symmetry_tol=None):
+    """``(part, gammas, exit, mu, final_edges, design_path)`` from DESIGN.json or PART + --fences."""
+    if fences is None:
+        from ..report.saved import load_design
+
+        design, _ = load_design(target)
+        if not design.feasible:
+            from ..simulate.runner import SimulationError
+
+            raise SimulationError(f"{target}: the design is infeasible, it has no fences to simulate "
+                                  "(use PART --fences to simulate any sequence)")
+        return design.part, design.angles, design.model.exit, design.model.friction, (design.final_edge,), target
+    from ..io.parts import read_part
+
+    return read_part(target), fences, exit_model, friction, None, None
+
+
+@click.command("simulate")
+@click.argument("target", metavar="DESIGN.json|PART")
+@click.option("--fences", "fences", default=None, metavar="+A,-B,...", callback=parse_fences,
+              help="Simulate this fence sequence for PART (any sequence, feeder or not).")
+@exit_option()
+@friction_option()
+@simulation_options
+@json_option()
+@click.option("--animation", "animation", type=click.Path(dir_okay=False), default=None, metavar="FILE.gif|FILE.mp4",
+              callback=suffix_callback(".gif", ".mp4"), help="Write trial 1 as an animated top view.")
+@report_errors
+def command(target, fences, exit_model, friction, trials, seed, workers, support, fence_friction,
+            floor_friction, belt_speed, json_out, animation):
+    """MuJoCo trials of the feeder in DESIGN.json, or of PART with --fences.
+
+    With DESIGN.json (from `design --json`) the design's fences, exit model and
+    friction are used and --exit/--friction are ignored; success means resting
+    on the design's final edge inside its exit range. With PART --fences any
+    sequence is simulated under --exit/--friction; success then means resting
+    on an edge the model predicts after the last fence. Exit codes: 0 done,
+    1 invalid input, 2 usage error.
+    """
+    from ..io.jsonout import write_json_atomic
+    from ..simulate import format_result, simulate_fences, simulation_json
+
+    part, gammas, exit_, mu, final, path = _load(target, fences, friction, exit_model)
+    res = simulate_fences(part, gammas, exit_, mu=mu, trials=trials, seed=seed, workers=workers, support=support,
+                          fence_friction=fence_friction, belt_speed=belt_speed, floor_friction=floor_friction,
+                          final_edges=final, record=0 if animation else None, design=path)
+    if json_out is not None:
+        write_json_atomic(json_out, simulation_json(res))
+    if animation is not None:
+        from ..simulate.animation import write_animation
+
+        write_animation(res, animation)
+        click.echo(f"wrote {animation}", err=True)
+    if json_out != "-":
+        click.echo(format_result(res))

@@ -1,0 +1,228 @@
+"""The MuJoCo scene of a whole feeder, built in code (no MuJoCo import here).
+
+Frames and sizes follow MODEL.md section 1 (see ``docs/model.md``): ``x``
+across the belt, ``y`` upstream, ``z`` up. The simulation runs in the **belt
+frame**: the floor is at rest and everything fixed to the ground -- fences,
+their tails and the two side walls -- moves upstream (``+y``) at belt speed.
+All of it hangs from one body on a ``y`` slide joint with a mass 10^8 times the
+part's, started at belt speed: it moves at constant speed to within 1e-8 of it,
+like a kinematic body, but, unlike a mocap body, it has a real velocity, so
+contact sliding velocities (and therefore friction directions) are right.
+
+The fences are the report's belt layout
+(:func:`feeder_opt.report.layout.belt_layout`): positions, lengths (MODEL.md
+section 7), sides and belt width. Under ``exit="belt"`` every fence ends in a
+curved tail, a polyline arc of :data:`TAIL_SEGMENTS` pieces that turns the
+fence parallel to the belt, radius ``0.5 a / (1 - sin|gamma|)`` (capped at
+``3 a``; ``a`` the part's radius) so that the tail's end stays half a radius
+short of the gap the straight fence leaves, followed by a straight guide of
+one radius; the later fences move downstream by the tail's drop.
+
+The part is its convex hull extruded to a thin prism (height 0.15 a) standing
+on spherical feet (radius 0.05 a) -- see :mod:`feeder_opt.simulate.feet`.
+Collision bits keep the feet on the floor and the prism on the fences and
+walls, so the floor carries the part only through its feet.
+
+Friction: MuJoCo combines two geoms' contact parameters by priority -- the
+geom with the higher ``priority`` gives the contact its friction, ``condim``,
+``solref`` and ``solimp``; only at equal priority are frictions combined by
+their element-wise maximum (and ``solmix`` weights solref/solimp). The floor
+and the fences get priority 1 and carry the belt's and the fences' friction;
+the part's geoms have priority 0 and friction 0. So a part-fence contact has
+exactly ``mu`` and a foot-floor contact exactly the floor's value
+(``tests/test_simulate.py`` reads them back from ``mjData.contact``). Cones
+are elliptic (``cone="elliptic"``): pyramidal cones make the friction force,
+and so pushing, depend on the direction of sliding.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..geometry.angles import deg, rad
+from ..report.layout import belt_layout
+
+__all__ = ["Segment", "Scene", "build_scene", "scene_xml", "UNIT_METRES", "TAIL_SEGMENTS"]
+
+UNIT_METRES = {"mm": 1e-3, "cm": 1e-2, "m": 1.0, "in": 0.0254, "inch": 0.0254}
+TAIL_SEGMENTS = 8
+HEIGHT = 0.15  # prism height, in part radii
+FOOT = 0.05  # foot radius, in part radii
+THICK = 0.08  # fence thickness, in part radii
+FRAME_MASS_RATIO = 1e8
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One straight wall piece: ``fence`` is its fence index (0-based; -1 for a side wall).
+
+    ``p0 -> p1`` runs along the face the part touches (layout frame, part units);
+    ``side`` is +1 when the part is on its left, -1 on its right. ``tail`` marks tail pieces.
+    """
+
+    fence: int
+    p0: tuple
+    p1: tuple
+    side: int
+    tail: bool = False
+
+
+@dataclass(frozen=True)
+class _LayoutRequest:
+    """What :func:`belt_layout` reads from a design, for any fence sequence."""
+
+    part: object
+    model: object
+    fences: tuple
+    final_edge: int
+    final_orientation: float
+    feasible: bool = True
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A feeder scene in the layout frame (part units), ready for :func:`scene_xml`."""
+
+    gammas: tuple
+    segments: tuple
+    width: float
+    top: float
+    bottom: float
+    radius: float
+    drop_x: tuple
+    drop_y: float
+    units: str
+    exit: str
+
+
+def _tail(fg, a: float) -> tuple[list, float]:
+    """Tail pieces after fence ``fg`` and how far they reach downstream of its free end."""
+    g = abs(fg.gamma)
+    left = fg.gamma > 0
+    radius = min(3.0 * a, 0.5 * a / (1.0 - math.sin(rad(g))))
+    alpha0 = -g if left else 180.0 + g
+    turn = (-(90.0 - g) if left else (90.0 - g)) / TAIL_SEGMENTS
+    chord = 2.0 * radius * math.sin(rad(abs(turn)) / 2.0)
+    p = np.array(fg.free_end, dtype=float)
+    pieces = []
+    for k in range(TAIL_SEGMENTS):
+        mid = rad(alpha0 + turn * (k + 0.5))
+        q = p + chord * np.array([math.cos(mid), math.sin(mid)])
+        pieces.append(Segment(fg.index - 1, tuple(p), tuple(q), 1 if left else -1, True))
+        p = q
+    q = p + np.array([0.0, -a])
+    pieces.append(Segment(fg.index - 1, tuple(p), tuple(q), 1 if left else -1, True))
+    return pieces, float(fg.free_end[1] - q[1])
+
+
+def _shift(seg: Segment, dy: float) -> Segment:
+    return Segment(seg.fence, (seg.p0[0], seg.p0[1] - dy), (seg.p1[0], seg.p1[1] - dy), seg.side, seg.tail)
+
+
+def build_scene(part, gammas, mu: float, exit: str) -> Scene:
+    """The scene of fences ``gammas`` (signed degrees, alternating sides) for ``part``.
+
+    The inlet: parts are dropped one radius and a half upstream of fence 1,
+    laterally within ``GAP`` radii of fence 1's wall, where the layout's
+    fence lengths hold (MODEL.md section 7).
+    """
+    from ..search.design import Fence
+    from ..search.model import FeederModel
+
+    gammas = tuple(float(g) for g in gammas)
+    req = _LayoutRequest(part, FeederModel(friction=mu), tuple(Fence(g) for g in gammas), 0,
+                         float(270.0 - gammas[-1] - part.geometry.eta[0]))
+    lay = belt_layout(req)
+    a = lay.radius
+    segments, dy = [], 0.0
+    for fg in lay.fences:
+        side = 1 if fg.gamma > 0 else -1
+        pieces = [Segment(fg.index - 1, fg.wall_end, fg.free_end, side)]
+        if exit == "belt":
+            tail, drop = _tail(fg, a)
+            pieces += tail
+        else:
+            drop = 0.0
+        segments += [_shift(s, dy) for s in pieces]
+        dy += drop
+    first = lay.fences[0]
+    wall_x = first.wall_end[0]
+    inward = 1.0 if first.gamma > 0 else -1.0
+    lo, hi = wall_x + inward * 1.3 * a, wall_x + inward * (1.3 + 1.2) * a
+    bottom = min(min(s.p0[1], s.p1[1]) for s in segments) - 4.0 * a
+    return Scene(gammas=gammas, segments=tuple(segments), width=lay.width, top=lay.top, bottom=bottom,
+                 radius=a, drop_x=(min(lo, hi), max(lo, hi)), drop_y=2.5 * a, units=part.units, exit=exit)
+
+
+def _box(name: str, p0, p1, side: int, th: float, height: float, s: float, mu: float) -> str:
+    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
+    d = p1 - p0
+    length = float(np.hypot(*d))
+    t = d / length
+    left = np.array([-t[1], t[0]])
+    centre = 0.5 * (p0 + p1) - side * left * th / 2.0
+    ang = float(deg(math.atan2(t[1], t[0])))
+    return (f'<geom name="{name}" type="box" size="{s * (length / 2 + th / 2):.6g} {s * th / 2:.6g} '
+            f'{s * height / 2:.6g}" pos="{s * centre[0]:.6g} {s * centre[1]:.6g} {s * height / 2:.6g}" '
+            f'euler="0 0 {ang:.9g}" contype="0" conaffinity="2" priority="1" condim="3" '
+            f'friction="{mu:.9g} 0 0"/>')
+
+
+def _prism_inertia(q: np.ndarray, h: float, density: float):
+    """Mass and full inertia (about the origin) of the hull ``q`` extruded to height ``h``."""
+    x, y = q[:, 0], q[:, 1]
+    xn, yn = np.roll(x, -1), np.roll(y, -1)
+    cr = x * yn - xn * y
+    area = cr.sum() / 2.0
+    ixx = ((y * y + y * yn + yn * yn) * cr).sum() / 12.0  # integral of y^2
+    iyy = ((x * x + x * xn + xn * xn) * cr).sum() / 12.0  # integral of x^2
+    ixy = ((x * yn + 2 * x * y + 2 * xn * yn + xn * y) * cr).sum() / 24.0
+    m = density * area * h
+    k = density * h
+    return m, (k * ixx + m * h * h / 12, k * iyy + m * h * h / 12, k * (ixx + iyy), -k * ixy, 0.0, 0.0)
+
+
+def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, mu_floor: float, timestep: float,
+              n_feet: int, density: float = 1200.0) -> str:
+    """MJCF text of ``scene`` with the part of hull ``q`` (body frame, part units) and ``n_feet`` feet.
+
+    The feet are placed later, per trial (``model.geom_pos``); unused feet are parked at the
+    origin with their collisions off.
+    """
+    s = UNIT_METRES.get(scene.units, 1e-3)
+    a = scene.radius
+    h, rf, th = HEIGHT * a, FOOT * a, THICK * a
+    wall_h = 2.5 * (h + 2 * rf)
+    verts = " ".join(f"{s * x:.9g} {s * y:.9g} {s * z:.9g}" for z in (-h / 2, h / 2) for x, y in q)
+    m, inertia = _prism_inertia(np.asarray(q, float) * s, h * s, density)
+    geoms = [_box(f"seg{i}", g.p0, g.p1, g.side, th, wall_h, s, mu_fence) for i, g in enumerate(scene.segments)]
+    y0, y1 = scene.bottom - 2 * a, scene.top + 2 * a
+    geoms.append(_box("wall_left", (0.0, y1), (0.0, y0), 1, th, wall_h, s, mu_fence))
+    geoms.append(_box("wall_right", (scene.width, y0), (scene.width, y1), 1, th, wall_h, s, mu_fence))
+    feet = "\n".join(f'<geom name="foot{i}" type="sphere" size="{s * rf:.6g}" pos="0 0 {-s * (h / 2 + rf):.6g}" '
+                     f'contype="1" conaffinity="0" mass="0" friction="0 0 0" condim="3"/>' for i in range(n_feet))
+    full = " ".join(f"{v:.9g}" for v in inertia)
+    return f"""<mujoco model="feeder">
+ <compiler angle="degree"/>
+ <option timestep="{timestep:.6g}" cone="elliptic" integrator="implicitfast" gravity="0 0 -9.81"/>
+ <default><geom solref="{2 * timestep:.6g} 1" solimp="0.95 0.99 {s * 0.01 * a:.6g}"/></default>
+ <asset><mesh name="hull" vertex="{verts}"/></asset>
+ <worldbody>
+  <geom name="floor" type="plane" size="0 0 1" contype="1" conaffinity="1" priority="1" condim="3"
+        friction="{mu_floor:.9g} 0 0"/>
+  <body name="frame">
+   <joint name="belt" type="slide" axis="0 1 0" damping="0" armature="0"/>
+   <inertial pos="0 0 0" mass="{m * FRAME_MASS_RATIO:.6g}" diaginertia="1 1 1"/>
+   {chr(10).join(geoms)}
+  </body>
+  <body name="part" pos="0 0 {s * (h / 2 + 2 * rf):.6g}">
+   <freejoint name="part"/>
+   <inertial pos="0 0 0" mass="{m:.9g}" fullinertia="{full}"/>
+   <geom name="prism" type="mesh" mesh="hull" contype="2" conaffinity="0" mass="0" friction="0 0 0"/>
+   {feet}
+  </body>
+ </worldbody>
+</mujoco>"""

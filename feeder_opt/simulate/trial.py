@@ -1,0 +1,190 @@
+"""One trial: drop the part, run the belt, watch which edge rests on each fence.
+
+Checked every :data:`CHUNK` steps (state, contacts). While the part rests on
+the belt touching nothing that moves (it is then at rest in the belt frame and
+would stay so), the fences are moved on at once to just short of the next
+contact: the skipped time is spent in pure rest, so the outcome is the same,
+and a trial costs only its contact phases.
+
+Outcomes (see :mod:`feeder_opt.simulate.result`): ``success``, ``wrong_edge``,
+``jammed`` (touching one fence, at rest on the ground for :data:`JAM_SECONDS`),
+``tumbled`` (tilted by more than :data:`TILT_DEG`, or off the belt) and
+``unresolved`` (not settled past the last fence within the time limit).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..geometry.angles import deg, wrap180, wrap360
+from .scene import FOOT, HEIGHT, UNIT_METRES, Scene
+
+__all__ = ["TrialSpec", "TrialRecord", "Simulator", "CHUNK", "FLUSH_DEG", "JAM_SECONDS", "TILT_DEG"]
+
+CHUNK = 10
+FLUSH_DEG = 1.0  # an edge within this of the fence's direction is resting on it
+JAM_SECONDS = 1.5
+TILT_DEG = 25.0
+REST_SPEED = 0.01  # fraction of the belt speed
+REST_SPIN = 0.05  # rad/s
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """Everything a worker needs to run trials (picklable; built once per run)."""
+
+    xml: str
+    scene: Scene
+    q: np.ndarray
+    eta: tuple
+    belt_speed: float  # part units per second
+    n_feet: int
+
+
+@dataclass(frozen=True)
+class TrialRecord:
+    """What one trial did. ``edges[i]``: hull edge last flush on fence ``i`` (None: never)."""
+
+    index: int
+    theta0: float
+    x0: float
+    support: str
+    outcome: str
+    edges: tuple
+    final_theta: float | None
+    fence: int | None
+    seconds: float
+    poses: tuple = ()
+
+
+def _yaw_tilt(quat) -> tuple[float, float]:
+    w, x, y, z = quat
+    yaw = deg(math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+    tilt = deg(math.acos(max(-1.0, min(1.0, 1 - 2 * (x * x + y * y)))))
+    return wrap360(yaw), tilt
+
+
+def _seg_dist(p, a, b) -> float:
+    d = b - a
+    t = min(1.0, max(0.0, float(np.dot(p - a, d) / np.dot(d, d))))
+    return float(np.hypot(*(p - (a + t * d))))
+
+
+class Simulator:
+    """A compiled scene, reused for every trial of a worker."""
+
+    def __init__(self, spec: TrialSpec):
+        import mujoco
+
+        self.mj = mujoco
+        self.spec = spec
+        m = self.model = mujoco.MjModel.from_xml_string(spec.xml)
+        self.data = mujoco.MjData(m)
+        self.s = s = UNIT_METRES.get(spec.scene.units, 1e-3)
+        geom = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n)  # noqa: E731
+        joint = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)  # noqa: E731
+        self.prism = geom("prism")
+        self.feet = [geom(f"foot{i}") for i in range(spec.n_feet)]
+        segs = spec.scene.segments
+        self.seg_of = np.full(m.ngeom, -2, dtype=int)  # fence index of a geom; -1 walls; -2 not the frame
+        self.straight = np.zeros(m.ngeom, dtype=bool)
+        for i, g in enumerate(segs):
+            self.seg_of[geom(f"seg{i}")] = g.fence
+            self.straight[geom(f"seg{i}")] = not g.tail
+        self.seg_of[geom("wall_left")] = self.seg_of[geom("wall_right")] = -1
+        self.seg_pts = [(np.array(g.p0) * s, np.array(g.p1) * s) for g in segs]
+        self.belt_q, self.belt_v = int(m.jnt_qposadr[joint("belt")]), int(m.jnt_dofadr[joint("belt")])
+        self.part_q, self.part_v = int(m.jnt_qposadr[joint("part")]), int(m.jnt_dofadr[joint("part")])
+        a = spec.scene.radius
+        self.a, self.v, self.width = a * s, spec.belt_speed * s, spec.scene.width * s
+        self.z_rest = s * (HEIGHT * a / 2 + 2 * FOOT * a)
+        travel = sum(math.dist(g.p0, g.p1) / max(math.sin(math.radians(abs(spec.scene.gammas[g.fence]))), 0.2)
+                     for g in segs if not g.tail)
+        self.time_limit = 10.0 + 4.0 * travel / spec.belt_speed
+        self.seg_ymin = min(min(p0[1], p1[1]) for p0, p1 in self.seg_pts)
+        self.eta = np.asarray(spec.eta, dtype=float)
+
+    def _reset(self, feet: np.ndarray, theta0: float, x0: float) -> None:
+        m, d, s = self.model, self.data, self.s
+        self.mj.mj_resetData(m, d)
+        for i, g in enumerate(self.feet):
+            used = i < len(feet)
+            m.geom_pos[g, :2] = feet[i] * s if used else 0.0
+            m.geom_contype[g] = 1 if used else 0
+        half = math.radians(theta0) / 2
+        pq = self.part_q
+        d.qpos[pq:pq + 3] = (x0 * s, self.spec.scene.drop_y * s, self.z_rest + 1e-3 * self.a)
+        d.qpos[pq + 3:pq + 7] = (math.cos(half), 0.0, 0.0, math.sin(half))
+        d.qvel[self.belt_v] = self.v
+
+    def _touching(self):
+        """Fences in contact with the prism: (all touched fence indices, straight-fence ones, any frame geom)."""
+        d = self.data
+        if d.ncon == 0:
+            return set(), set(), False
+        g = np.asarray(d.contact.geom[:d.ncon])
+        other = np.where(g[:, 0] == self.prism, g[:, 1], np.where(g[:, 1] == self.prism, g[:, 0], -1))
+        other = other[other >= 0]
+        fences = self.seg_of[other]
+        touched = {int(f) for f in fences if f >= 0}
+        straight = {int(f) for f, o in zip(fences, other) if f >= 0 and self.straight[o]}
+        return touched, straight, bool((fences >= -1).any())
+
+    def _flush_edge(self, gamma: float, theta: float):
+        off = np.abs(wrap180(270.0 - gamma - theta - self.eta))
+        j = int(np.argmin(off))
+        return j if off[j] < FLUSH_DEG else None
+
+    def _gap(self, centre: np.ndarray, shift: float) -> float:
+        """How far the frame can move upstream before a fence ahead comes within reach of the part."""
+        gaps = [_seg_dist(centre, p0 + (0, shift), p1 + (0, shift)) - self.a
+                for p0, p1 in self.seg_pts if min(p0[1], p1[1]) + shift < centre[1]]
+        return min(gaps, default=0.0)
+
+    def run(self, index: int, feet: np.ndarray, theta0: float, x0: float, support: str, *,
+            record: bool = False) -> TrialRecord:
+        """Run one trial; ``theta0`` in degrees, ``x0`` the drop position across the belt (part units).
+
+        ``record`` keeps the part's pose ``(t, x, y, theta)`` in the layout frame every chunk.
+        """
+        m, d, s, v = self.model, self.data, self.s, self.v
+        self._reset(feet, theta0, x0)
+        k = len(self.spec.scene.gammas)
+        edges, poses, jam_since = [None] * k, [], None
+        pq, pv, gammas = self.part_q, self.part_v, self.spec.scene.gammas
+
+        def done(outcome, fence=None, theta=None):
+            return TrialRecord(index, theta0, x0, support, outcome, tuple(edges), theta, fence,
+                               float(d.time), tuple(poses))
+
+        while d.time < self.time_limit:
+            self.mj.mj_step(m, d, CHUNK)
+            d.qvel[self.belt_v] = v
+            pos, shift = d.qpos[pq:pq + 3], float(d.qpos[self.belt_q])
+            theta, tilt = _yaw_tilt(d.qpos[pq + 3:pq + 7])
+            if record:
+                poses.append((float(d.time), pos[0] / s, (pos[1] - shift) / s, theta))
+            if tilt > TILT_DEG or not (-self.a < pos[0] < self.width + self.a) or pos[2] < -self.a:
+                return done("tumbled")
+            touched, straight, any_frame = self._touching()
+            for i in straight:
+                j = self._flush_edge(gammas[i], theta)
+                edges[i] = j if j is not None else edges[i]
+            vel, spin = d.qvel[pv:pv + 3], float(d.qvel[pv + 5])
+            if touched and math.hypot(vel[0], vel[1] - v) < 0.02 * v:
+                jam_since = d.time if jam_since is None else jam_since
+                if d.time - jam_since > JAM_SECONDS:
+                    return done("jammed", fence=max(touched))
+            else:
+                jam_since = None
+            if any_frame or math.hypot(vel[0], vel[1]) > REST_SPEED * v or abs(spin) > REST_SPIN:
+                continue
+            if self.seg_ymin + shift > pos[1] + 1.5 * self.a:
+                return done("settled", theta=theta)
+            gap = self._gap(np.array(pos[:2]), shift)
+            if gap > 0.1 * self.a:
+                d.qpos[self.belt_q] += gap - 0.05 * self.a
+        return done("unresolved")
