@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 from ..geometry.angles import lift_above, wrap360
 from ..mechanics.exits import clean_exit, exit_orientations
-from ..mechanics.push import push_function
+from ..mechanics.push import jams, push_function
 from ..search.verify import edge_sets
 
 __all__ = ["Prediction", "predict", "RANGE_TOL_DEG"]
@@ -40,6 +40,7 @@ class Prediction:
     arcs: tuple
     n_edges: int
     symmetry: int
+    jamming: tuple = ()
 
     def edge_class(self, edge: int) -> int:
         """Edges equal under the hull's rotational symmetry share a class."""
@@ -68,9 +69,16 @@ def predict(part, gammas, mu: float, exit: str, *, final_edges=None) -> Predicti
     """The prediction of MODEL.md for ``gammas`` under ``exit`` (fence friction ``mu``).
 
     ``final_edges`` (hull edge indices) narrows the accepted last-fence edges, e.g. to a
-    design's one final edge; by default every edge of ``S_k`` is accepted.
+    design's one final edge; by default every edge of ``S_k`` is accepted. A sequence with
+    a fence that jams (``|gamma| <= atan(mu)``, MODEL.md section 2) predicts no resting edge
+    from that fence on (``jamming`` names the fences) and accepts nothing.
     """
     gammas = tuple(float(g) for g in gammas)
+    jamming = tuple(i for i, g in enumerate(gammas) if jams(g, mu))
+    if jamming:
+        edge_sets(part, 0.0, exit, gammas)  # the other checks: sides alternate, 0 < |gamma| < 90
+        sets = [tuple(range(part.geometry.m)) if i < jamming[0] else () for i in range(len(gammas))]
+        return Prediction(gammas, exit, tuple(sets), (), (), part.geometry.m, part.symmetry, jamming)
     pfs = {s: push_function(part, s, mu) for s in (1, -1)}
     sets = []
     for g, basins in zip(gammas, edge_sets(part, mu, exit, gammas)):

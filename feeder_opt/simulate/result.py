@@ -64,6 +64,8 @@ class SimulationResult:
         The seed, ``"mujoco X.Y.Z"``, wall time and the physical settings used.
     design : str or None
         Path of the design JSON simulated, if any.
+    scene : Scene
+        The fences and belt the trials ran on (layout frame).
     """
 
     part: object
@@ -75,6 +77,7 @@ class SimulationResult:
     seconds: float
     settings: dict = field(default_factory=dict)
     design: str | None = None
+    scene: object = field(default=None, repr=False)
 
     @property
     def trials(self) -> int:

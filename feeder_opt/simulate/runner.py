@@ -127,7 +127,7 @@ def simulate_fences(part, fences, exit: str = "band", *, mu: float = 0.3, trials
                 "belt_speed": belt_speed, "timestep_s": timestep, "support": support, "workers": workers,
                 "units": part.units}
     return SimulationResult(part, prediction, records, tuple(classify(r, prediction) for r in records), seed,
-                            f"mujoco {mujoco.__version__}", time.perf_counter() - t0, settings, design)
+                            f"mujoco {mujoco.__version__}", time.perf_counter() - t0, settings, design, scene)
 
 
 def simulate_design(design, *, design_path: str | None = None, **options) -> SimulationResult:

@@ -49,10 +49,14 @@ __all__ = ["Segment", "Scene", "build_scene", "scene_xml", "UNIT_METRES", "TAIL_
 
 UNIT_METRES = {"mm": 1e-3, "cm": 1e-2, "m": 1.0, "in": 0.0254, "inch": 0.0254}
 TAIL_SEGMENTS = 8
+TAIL_MAX_RADIUS = 10.0  # part radii
+TAIL_OVERSHOOT = 5.0  # degrees the tail turns past belt-parallel (see the module docstring)
 HEIGHT = 0.15  # prism height, in part radii
 FOOT = 0.05  # foot radius, in part radii
 THICK = 0.08  # fence thickness, in part radii
 FRAME_MASS_RATIO = 1e8
+VERTICAL_MU = 1e-4  # part-fence friction across the belt plane (MuJoCo needs > 0)
+Z_DAMPING = 10.0  # vertical damping of the part, in part masses per timestep
 
 
 @dataclass(frozen=True)
@@ -102,9 +106,9 @@ def _tail(fg, a: float) -> tuple[list, float]:
     """Tail pieces after fence ``fg`` and how far they reach downstream of its free end."""
     g = abs(fg.gamma)
     left = fg.gamma > 0
-    radius = min(3.0 * a, 0.5 * a / (1.0 - math.sin(rad(g))))
+    radius = min(TAIL_MAX_RADIUS * a, 0.5 * a / (1.0 - math.sin(rad(g))))
     alpha0 = -g if left else 180.0 + g
-    turn = (-(90.0 - g) if left else (90.0 - g)) / TAIL_SEGMENTS
+    turn = (-(90.0 - g + TAIL_OVERSHOOT) if left else (90.0 - g + TAIL_OVERSHOOT)) / TAIL_SEGMENTS
     chord = 2.0 * radius * math.sin(rad(abs(turn)) / 2.0)
     p = np.array(fg.free_end, dtype=float)
     pieces = []
@@ -167,8 +171,19 @@ def _box(name: str, p0, p1, side: int, th: float, height: float, s: float, mu: f
     ang = float(deg(math.atan2(t[1], t[0])))
     return (f'<geom name="{name}" type="box" size="{s * (length / 2 + th / 2):.6g} {s * th / 2:.6g} '
             f'{s * height / 2:.6g}" pos="{s * centre[0]:.6g} {s * centre[1]:.6g} {s * height / 2:.6g}" '
-            f'euler="0 0 {ang:.9g}" contype="0" conaffinity="2" priority="1" condim="3" '
-            f'friction="{mu:.9g} 0 0"/>')
+            f'euler="0 0 {ang:.9g}" contype="0" conaffinity="0"/>')
+
+
+def _pairs(names, mu: float) -> str:
+    """Explicit part-fence contact pairs: friction ``mu`` along the fence, none vertically.
+
+    MuJoCo's contact frame for a horizontal normal ``n`` has its first tangent
+    vertical and its second ``n x z`` horizontal (``tests/test_simulate.py``
+    checks it), so ``friction="VERT mu ..."`` gives an anisotropic elliptic cone
+    with the model's ``mu`` in the plane of the belt.
+    """
+    return "\n".join(f'<pair geom1="prism" geom2="{n}" condim="3" friction="{VERTICAL_MU:.6g} {mu:.9g} 0 0 0"/>'
+                     for n in names)
 
 
 def _prism_inertia(q: np.ndarray, h: float, density: float):
@@ -185,8 +200,16 @@ def _prism_inertia(q: np.ndarray, h: float, density: float):
     return m, (k * ixx + m * h * h / 12, k * iyy + m * h * h / 12, k * (ixx + iyy), -k * ixy, 0.0, 0.0)
 
 
+def _part_joints(planar: bool, z_damping: float) -> str:
+    if not planar:
+        return '<freejoint name="part"/>'
+    return ('<joint name="part" type="slide" axis="1 0 0"/><joint name="part_y" type="slide" axis="0 1 0"/>'
+            f'<joint name="part_z" type="slide" axis="0 0 1" damping="{z_damping:.6g}"/>'
+            '<joint name="part_yaw" type="hinge" axis="0 0 1"/>')
+
+
 def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, mu_floor: float, timestep: float,
-              n_feet: int, density: float = 1200.0) -> str:
+              n_feet: int, density: float = 1200.0, planar: bool = True) -> str:
     """MJCF text of ``scene`` with the part of hull ``q`` (body frame, part units) and ``n_feet`` feet.
 
     The feet are placed later, per trial (``model.geom_pos``); unused feet are parked at the
@@ -199,6 +222,7 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, mu_floor: float, 
     verts = " ".join(f"{s * x:.9g} {s * y:.9g} {s * z:.9g}" for z in (-h / 2, h / 2) for x, y in q)
     m, inertia = _prism_inertia(np.asarray(q, float) * s, h * s, density)
     geoms = [_box(f"seg{i}", g.p0, g.p1, g.side, th, wall_h, s, mu_fence) for i, g in enumerate(scene.segments)]
+    names = [f"seg{i}" for i in range(len(scene.segments))] + ["wall_left", "wall_right"]
     y0, y1 = scene.bottom - 2 * a, scene.top + 2 * a
     geoms.append(_box("wall_left", (0.0, y1), (0.0, y0), 1, th, wall_h, s, mu_fence))
     geoms.append(_box("wall_right", (scene.width, y0), (scene.width, y1), 1, th, wall_h, s, mu_fence))
@@ -219,10 +243,13 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, mu_floor: float, 
    {chr(10).join(geoms)}
   </body>
   <body name="part" pos="0 0 {s * (h / 2 + 2 * rf):.6g}">
-   <freejoint name="part"/>
+   {_part_joints(planar, Z_DAMPING * m / timestep)}
    <inertial pos="0 0 0" mass="{m:.9g}" fullinertia="{full}"/>
    <geom name="prism" type="mesh" mesh="hull" contype="2" conaffinity="0" mass="0" friction="0 0 0"/>
    {feet}
   </body>
  </worldbody>
+ <contact>
+{_pairs(names, mu_fence)}
+ </contact>
 </mujoco>"""

@@ -98,6 +98,7 @@ class Simulator:
         self.seg_pts = [(np.array(g.p0) * s, np.array(g.p1) * s) for g in segs]
         self.belt_q, self.belt_v = int(m.jnt_qposadr[joint("belt")]), int(m.jnt_dofadr[joint("belt")])
         self.part_q, self.part_v = int(m.jnt_qposadr[joint("part")]), int(m.jnt_dofadr[joint("part")])
+        self.planar = m.jnt_type[joint("part")] != mujoco.mjtJoint.mjJNT_FREE
         a = spec.scene.radius
         self.a, self.v, self.width = a * s, spec.belt_speed * s, spec.scene.width * s
         self.z_rest = s * (HEIGHT * a / 2 + 2 * FOOT * a)
@@ -116,9 +117,20 @@ class Simulator:
             m.geom_contype[g] = 1 if used else 0
         half = math.radians(theta0) / 2
         pq = self.part_q
-        d.qpos[pq:pq + 3] = (x0 * s, self.spec.scene.drop_y * s, self.z_rest + 1e-3 * self.a)
-        d.qpos[pq + 3:pq + 7] = (math.cos(half), 0.0, 0.0, math.sin(half))
+        z0 = 1e-3 * self.a + (0.0 if self.planar else self.z_rest)  # a slide joint's z is relative to the body
+        d.qpos[pq:pq + 3] = (x0 * s, self.spec.scene.drop_y * s, z0)
+        if self.planar:
+            d.qpos[pq + 3] = math.radians(theta0)
+        else:
+            d.qpos[pq + 3:pq + 7] = (math.cos(half), 0.0, 0.0, math.sin(half))
         d.qvel[self.belt_v] = self.v
+
+    def _pose_angles(self) -> tuple[float, float]:
+        """Orientation theta and tilt (degrees) of the part."""
+        pq = self.part_q
+        if self.planar:
+            return wrap360(deg(float(self.data.qpos[pq + 3]))), 0.0
+        return _yaw_tilt(self.data.qpos[pq + 3:pq + 7])
 
     def _touching(self):
         """Fences in contact with the prism: (all touched fence indices, straight-fence ones, any frame geom)."""
@@ -164,7 +176,7 @@ class Simulator:
             self.mj.mj_step(m, d, CHUNK)
             d.qvel[self.belt_v] = v
             pos, shift = d.qpos[pq:pq + 3], float(d.qpos[self.belt_q])
-            theta, tilt = _yaw_tilt(d.qpos[pq + 3:pq + 7])
+            theta, tilt = self._pose_angles()
             if record:
                 poses.append((float(d.time), pos[0] / s, (pos[1] - shift) / s, theta))
             if tilt > TILT_DEG or not (-self.a < pos[0] < self.width + self.a) or pos[2] < -self.a:
@@ -173,7 +185,7 @@ class Simulator:
             for i in straight:
                 j = self._flush_edge(gammas[i], theta)
                 edges[i] = j if j is not None else edges[i]
-            vel, spin = d.qvel[pv:pv + 3], float(d.qvel[pv + 5])
+            vel, spin = d.qvel[pv:pv + 3], float(d.qvel[pv + (3 if self.planar else 5)])
             if touched and math.hypot(vel[0], vel[1] - v) < 0.02 * v:
                 jam_since = d.time if jam_since is None else jam_since
                 if d.time - jam_since > JAM_SECONDS:

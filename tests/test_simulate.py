@@ -1,0 +1,236 @@
+"""MuJoCo trials (real MuJoCo, no mocks) against MODEL.md's independent predictions.
+
+The default run keeps to about a minute of CPU; the 200-trial design runs are
+marked ``slow``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections import Counter
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from scipy.stats import chisquare
+
+from feeder_opt.cli import main
+from feeder_opt.io.parts import read_part
+from feeder_opt.mechanics.push import push_function
+from feeder_opt.search import FeederModel, shortest_feeder
+from feeder_opt.simulate import OUTCOMES, simulate_design, simulate_fences, simulation_json, wilson_interval
+from feeder_opt.simulate.feet import SUPPORT_FAMILIES, com_margin, support_feet
+from feeder_opt.simulate.predict import predict
+from feeder_opt.simulate.scene import VERTICAL_MU, build_scene, scene_xml
+from feeder_opt.simulate.trial import Simulator, TrialSpec
+
+from conftest import MODELS, modules_loaded_by
+
+mujoco = pytest.importorskip("mujoco")
+
+RECT = read_part(MODELS / "rectangle-2x1.json")
+TRI = read_part(MODELS / "triangle.json")
+
+
+# ----------------------------------------------------------------- pieces without physics
+
+
+@pytest.mark.parametrize("family", SUPPORT_FAMILIES)
+@pytest.mark.parametrize("part", [RECT, TRI, read_part(MODELS / "offset-com.json")], ids=lambda p: p.name)
+def test_support_feet_hold_the_centre_of_mass(family, part):
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        feet = support_feet(part.geometry.q, family, rng)
+        assert 3 <= len(feet) <= 16
+        assert com_margin(feet) > 0  # statics puts the centre of pressure under the centre of mass
+        hull = part.geometry.q
+        for p in feet:  # every foot under the part: left of every counter-clockwise hull edge
+            for i in range(len(hull)):
+                e, w = hull[(i + 1) % len(hull)] - hull[i], p - hull[i]
+                assert e[0] * w[1] - e[1] * w[0] > 0
+
+
+def test_wilson_interval_against_the_textbook():
+    lo, hi = wilson_interval(8, 10)  # Wilson (1927) / Agresti-Coull tables: 0.490 .. 0.943
+    assert math.isclose(lo, 0.4902, abs_tol=1e-3) and math.isclose(hi, 0.9433, abs_tol=1e-3)
+    assert wilson_interval(200, 200)[1] == 1.0 and wilson_interval(200, 200)[0] > 0.98
+
+
+def test_prediction_of_a_jamming_fence_accepts_nothing():
+    p = predict(RECT, [15.0, -70.0], 0.5, "band")
+    assert p.jamming == (0,) and p.final_edges == () and not p.accepts(1, 90.0)
+
+
+def test_importing_the_simulator_loads_no_mujoco_or_matplotlib():
+    assert modules_loaded_by("feeder_opt.simulate, feeder_opt.cli.simulate", {"mujoco", "matplotlib"}) == []
+
+
+# ----------------------------------------------------------------- the MuJoCo scene
+
+
+def _sim(part, gammas, mu, exit="band", floor=0.4):
+    scene = build_scene(part, gammas, mu, exit)
+    xml = scene_xml(scene, part.geometry.q, mu_fence=mu, mu_floor=floor, timestep=0.001, n_feet=16)
+    return Simulator(TrialSpec(xml, scene, part.geometry.q, tuple(part.geometry.eta), 100.0, 16))
+
+
+def test_contacts_get_the_model_friction_and_the_floor_its_own():
+    """MuJoCo combines geom frictions by priority/max; explicit pairs give part-fence exactly mu."""
+    sim = _sim(RECT, [60.0], 0.3, floor=0.45)
+    feet = np.array([[-15.0, -7.0], [15.0, -7.0], [0.0, 8.0]])
+    sim._reset(feet, 10.0, 30.0)
+    m, d = sim.model, sim.data
+    seen = set()
+    for _ in range(400):
+        mujoco.mj_step(m, d, 10)
+        d.qvel[sim.belt_v] = sim.v
+        for c in d.contact[:d.ncon]:
+            names = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in c.geom}
+            if "floor" in names:
+                assert c.friction[0] == pytest.approx(0.45) and c.friction[1] == pytest.approx(0.45)
+                seen.add("floor")
+            elif "prism" in names:
+                # first tangent vertical, second along the fence: mu in the belt's plane only
+                assert abs(c.frame[5]) == pytest.approx(1.0, abs=1e-9) and abs(c.frame[2]) < 1e-9
+                assert c.friction[0] == pytest.approx(VERTICAL_MU) and c.friction[1] == pytest.approx(0.3)
+                assert c.dim == 3
+                seen.add("fence")
+        if seen == {"floor", "fence"}:
+            break
+    assert seen == {"floor", "fence"}
+    assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+
+
+def test_a_box_pushed_by_a_moving_fence_settles_flush():
+    sim = _sim(RECT, [50.0], 0.3)
+    sim._reset(np.array([[-15.0, -7.0], [15.0, -7.0], [15.0, 7.0], [-15.0, 7.0]]), 30.0, 30.0)
+    m, d = sim.model, sim.data
+    best = 90.0
+    for _ in range(500):
+        mujoco.mj_step(m, d, 10)
+        d.qvel[sim.belt_v] = sim.v
+        theta, _ = sim._pose_angles()
+        if sim._touching()[1]:
+            best = min(best, float(np.min(np.abs((270.0 - 50.0 - theta - sim.eta + 180.0) % 360.0 - 180.0))))
+    assert best < 0.05  # degrees: flush against the fence
+
+
+# ----------------------------------------------------------------- one fence against the push function
+
+
+def _class_probabilities(part, side, mu):
+    pf = push_function(part, side, mu)
+    bp = np.asarray(pf.bp, dtype=float)
+    period = part.geometry.m // part.symmetry
+    probs = Counter()
+    for k, e in enumerate(pf.edges):
+        probs[int(e) % period] += (bp[k + 1] - bp[k]) / 360.0
+    return probs
+
+
+@pytest.mark.parametrize("mu", [0.0, 0.3])
+@pytest.mark.parametrize("part", [RECT, TRI], ids=lambda p: p.name)
+def test_one_fence_rests_on_each_edge_as_often_as_its_basin_is_wide(part, mu):
+    """Chi-square goodness of fit at the 0.1 % level: resting-edge counts vs the push function's basins."""
+    gamma = 55.0
+    res = simulate_fences(part, [gamma], "band", mu=mu, trials=100, seed=11)
+    period = part.geometry.m // part.symmetry
+    edges = [r.edges[0] for r in res.records]
+    assert sum(e is None for e in edges) <= 3
+    got = Counter(e % period for e in edges if e is not None)
+    probs = _class_probabilities(part, 1, mu)
+    assert set(got) <= set(probs)  # only stable edges
+    keys = sorted(probs)
+    n = sum(got.values())
+    stat = chisquare([got.get(k, 0) for k in keys], [probs[k] * n for k in keys])
+    assert stat.pvalue > 1e-3, (got, probs)
+
+
+@pytest.mark.xfail(strict=True, reason="MuJoCo's contacts let the part creep along a fence inside the jam "
+                                       "cone (README, 'How the physics differs from MODEL.md')")
+def test_a_fence_inside_the_friction_cone_jams():
+    """MODEL.md section 2: |gamma| <= atan(mu) jams the part."""
+    res = simulate_fences(RECT, [15.0, -70.0], "band", mu=0.5, trials=3, seed=1, support="uniform")
+    assert res.counts["jammed"] == 3
+
+
+# ----------------------------------------------------------------- sequences, seeds, JSON, CLI
+
+
+def test_a_sequence_that_is_no_feeder_ends_on_the_predicted_edges_not_only_one():
+    res = simulate_fences(TRI, [60.0, -45.0], "band", mu=0.3, trials=24, seed=4)
+    predicted = set(res.prediction.sets[-1])
+    final = Counter(r.edges[-1] for r in res.records if r.outcome == "settled" and r.edges[-1] is not None)
+    assert len(predicted) == 3 and set(final) <= predicted and len(final) >= 2
+    assert res.counts["success"] >= 20
+
+
+def test_same_seed_same_numbers_with_any_number_of_workers():
+    a = simulate_fences(RECT, [60.0], "band", trials=4, seed=9, workers=1)
+    b = simulate_fences(RECT, [60.0], "band", trials=4, seed=9, workers=2)
+    assert [(r.theta0, r.edges, r.final_theta, r.outcome) for r in a.records] == \
+           [(r.theta0, r.edges, r.final_theta, r.outcome) for r in b.records]
+    c = simulate_fences(RECT, [60.0], "band", trials=4, seed=10, workers=1)
+    assert [r.theta0 for r in c.records] != [r.theta0 for r in a.records]
+
+
+def test_simulation_json_counts_every_trial_once():
+    res = simulate_fences(TRI, [60.0], "band", mu=0.3, trials=5, seed=2)
+    doc = json.loads(json.dumps(simulation_json(res)))
+    assert doc["schema"] == "feeder-opt.simulation/1" and doc["engine"].startswith("mujoco ")
+    assert set(doc["outcomes"]) == set(OUTCOMES) and sum(doc["outcomes"].values()) == doc["trials"] == 5
+    lo, hi = doc["success_ci95"]
+    assert lo <= doc["success_rate"] <= hi
+    assert doc["fences"][0]["side"] == "left" and doc["fences"][0]["angle_deg"] == 60.0
+    settled = sum(r.outcome == "settled" for r in res.records)
+    assert sum(doc["final_orientation_histogram"]) == settled
+    assert len(doc["final_orientation_histogram"]) == 360
+
+
+def test_cli_simulate_a_design_json_with_animation(tmp_path):
+    design = tmp_path / "d.json"
+    runner = CliRunner()
+    r = runner.invoke(main, ["design", str(MODELS / "square.json"), "--json", str(design)])
+    assert r.exit_code == 0, r.output
+    out, gif = tmp_path / "s.json", tmp_path / "a.gif"
+    r = runner.invoke(main, ["simulate", str(design), "--trials", "2", "--json", str(out), "--animation", str(gif)])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(out.read_text())
+    assert doc["design"] == str(design) and doc["trials"] == 2 and len(doc["fences"]) == 1
+    from PIL import Image
+
+    with Image.open(gif) as im:
+        assert im.format == "GIF" and im.n_frames > 10
+    assert "success:" in r.stdout
+
+
+@pytest.mark.parametrize("args, code, text", [
+    (["--fences", "+70,+60"], 2, "alternate"),
+    (["--fences", "+95"], 2, "0 < |gamma| < 90"),
+    (["--fences", "abc"], 2, "not a list"),
+    (["--fences", "+70", "--belt-speed", "0"], 2, "belt speed"),
+    (["--fences", "+70", "--animation", "x.png"], 2, ".gif"),
+])
+def test_cli_simulate_usage_errors(args, code, text):
+    r = CliRunner().invoke(main, ["simulate", str(MODELS / "square.json"), *args])
+    assert r.exit_code == code and text in r.output
+
+
+def test_cli_simulate_bad_input_is_one_line(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    r = CliRunner().invoke(main, ["simulate", str(bad)])
+    assert r.exit_code == 1 and r.stderr.startswith("error: ") and r.stderr.count("\n") == 1
+
+
+# ----------------------------------------------------------------- whole designs (slow)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("exit", ["band", "belt"])
+@pytest.mark.parametrize("name", ["rectangle-2x1", "square", "hex-nut"])
+def test_bundled_designs_succeed_in_200_trials(name, exit):
+    design = shortest_feeder(read_part(MODELS / f"{name}.json"), FeederModel(exit=exit))
+    res = simulate_design(design, trials=200, seed=1, workers=2)
+    assert res.counts["success"] == 200, res.counts
