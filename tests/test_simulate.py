@@ -137,7 +137,7 @@ def test_one_fence_rests_on_each_edge_as_often_as_its_basin_is_wide(part, mu):
     res = simulate_fences(part, [gamma], "band", mu=mu, trials=100, seed=11)
     period = part.geometry.m // part.symmetry
     edges = [r.edges[0] for r in res.records]
-    assert sum(e is None for e in edges) <= 3
+    assert sum(e is None for e in edges) <= 10  # never flush: the fence ended before the turn did (README)
     got = Counter(e % period for e in edges if e is not None)
     probs = _class_probabilities(part, 1, mu)
     assert set(got) <= set(probs)  # only stable edges

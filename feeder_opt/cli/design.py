@@ -16,6 +16,7 @@ from ..search import FeederModel, shortest_feeder
 from ..search.design import other_exit_results
 from . import EXIT_NO_FEEDER, exit_with, report_errors
 from .options import AngleRange, compose, design_options, json_option, report_option, symmetry_tol_option
+from .simulate import run_simulation, simulate_option, with_simulation
 
 __all__ = ["command", "robust_options", "build_model", "build_uncertainty", "alternatives_line", "run_design"]
 
@@ -153,9 +154,10 @@ def run_design(part, model, *, robust=False, uncertainty=None, cap=50):
 @robust_options()
 @json_option()
 @report_option()
+@simulate_option()
 @report_errors
 def command(part, friction, angles, angle_step, exit_model, max_fences, time_limit, symmetry_tol,
-            robust, friction_range, com_radius, prefer, cap, json_out, report_out):
+            robust, friction_range, com_radius, prefer, cap, json_out, report_out, simulate_n):
     """The shortest fence feeder for PART (MODEL.md), verified by simulation.
 
     Exit codes: 0 found, 1 invalid input, 2 usage error, 3 no feeder within
@@ -165,12 +167,13 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
     model = build_model(friction, angles, angle_step, exit_model, max_fences, time_limit)
     unc = build_uncertainty(friction_range, com_radius, prefer) if robust else None
     design, rres, n, capped = run_design(p, model, robust=robust, uncertainty=unc, cap=cap)
+    sim = run_simulation(design, simulate_n, filmstrip=report_out is not None)
     if json_out is not None:
-        write_json_atomic(json_out, design_to_json(design, robust=rres))
+        write_json_atomic(json_out, with_simulation(design_to_json(design, robust=rres), sim))
     if report_out is not None:
         from ..report import write_report  # matplotlib, jinja2 (and WeasyPrint) only when asked for
 
-        write_report(design, report_out, robust=rres)
+        write_report(design, report_out, robust=rres, simulation=sim and sim["section"])
         click.echo(f"wrote report {report_out}", err=True)
     console = Console(file=sys.stdout if json_out != "-" else sys.stderr, highlight=False,
                       width=None if sys.stdout.isatty() else 120)
@@ -184,3 +187,5 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
         exit_with(EXIT_NO_FEEDER)
     if json_out != "-":
         render_design(design, console, rres, n, capped)
+        if sim:
+            console.print(f"simulated: {sim['line']}")

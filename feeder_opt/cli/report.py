@@ -6,6 +6,7 @@ import click
 
 from . import report_errors
 from .options import _report_path
+from .simulate import saved_simulation, simulate_option
 
 __all__ = ["command"]
 
@@ -14,8 +15,9 @@ __all__ = ["command"]
 @click.argument("design_json", metavar="DESIGN.json", type=click.Path(dir_okay=False))
 @click.option("--out", "out", required=True, type=click.Path(dir_okay=False), metavar="FILE.html|FILE.pdf",
               callback=_report_path, help="Write the report here: HTML (self-contained) or PDF (WeasyPrint).")
+@simulate_option()
 @report_errors
-def command(design_json, out):
+def command(design_json, out, simulate_n):
     """A design report (HTML or PDF) from DESIGN.json, as written by `design --json`.
 
     The part is read again from the file the design names (part.source) and
@@ -28,6 +30,6 @@ def command(design_json, out):
     design, robust = load_design(design_json)
     how = ("the fences re-verified by dense simulation" if design.feasible
            else "the saved verdict (no feeder) reported as saved")
-    write_report(design, out, robust=robust,
+    write_report(design, out, robust=robust, simulation=saved_simulation(design_json, design, simulate_n),
                  origin=f"Rebuilt from {design_json}: the part read again from {design.part.source}, {how}.")
     click.echo(f"wrote {out}", err=True)

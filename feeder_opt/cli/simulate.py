@@ -114,3 +114,49 @@ def command(target, fences, exit_model, friction, trials, seed, workers, support
         click.echo(f"wrote {animation}", err=True)
     if json_out != "-":
         click.echo(format_result(res))
+
+
+# ------------------------------------------------------------------ design --simulate N, report --simulate N
+
+
+def simulate_option():
+    """``--simulate N``: run N MuJoCo trials of the design and report them."""
+    return click.option("--simulate", "simulate_n", type=click.IntRange(min=1), default=None, metavar="N",
+                        help="Run N MuJoCo trials of the feeder (as `simulate`, seed 0) and add them to the "
+                             "output, the JSON ('simulation') and the report.")
+
+
+def run_simulation(design, n, *, filmstrip: bool = False):
+    """Trials of a feasible ``design``: ``{"json", "line", "section"}``, or None (no N, no feeder)."""
+    if not n or not design.feasible:
+        return None
+    from ..simulate import simulate_design, simulation_json
+    from ..simulate.report import filmstrip_png, simulated_context
+    from ..simulate.result import summary_line
+
+    res = simulate_design(design, trials=n, seed=0, record=0 if filmstrip else None)
+    doc = simulation_json(res)
+    strip = filmstrip_png(res) if filmstrip else None
+    return {"json": doc, "line": summary_line(res), "section": simulated_context(doc, filmstrip=strip)}
+
+
+def with_simulation(doc: dict, sim) -> dict:
+    """The design JSON ``doc`` with the field ``"simulation"`` added when trials ran."""
+    if sim:
+        doc["simulation"] = sim["json"]
+    return doc
+
+
+def saved_simulation(design_json: str, design, n):
+    """The report's Simulated section: N new trials, else the simulation saved in ``design_json``, else None."""
+    if n:
+        sim = run_simulation(design, n, filmstrip=True)
+        return sim and sim["section"]
+    import json
+
+    from ..simulate.report import simulated_context
+
+    with open(design_json, encoding="utf-8") as fh:  # load_design has read and checked it already
+        doc = json.load(fh).get("simulation")
+    return simulated_context(doc) if isinstance(doc, dict) and doc.get("schema") == "feeder-opt.simulation/1" \
+        else None

@@ -34,7 +34,7 @@ def environment():
     )
 
 
-def render_html(design, robust=None, *, origin: str | None = None) -> str:
+def render_html(design, robust=None, *, origin: str | None = None, simulation=None) -> str:
     """The report of ``design`` (and its :class:`~feeder_opt.robust.RobustResult`) as HTML text.
 
     Parameters
@@ -45,11 +45,14 @@ def render_html(design, robust=None, *, origin: str | None = None) -> str:
         Adds the robustness section and its figure.
     origin : str, optional
         One line on where the design came from (e.g. the saved JSON it was rebuilt from).
+    simulation : dict, optional
+        Context of the "Simulated" section (:func:`feeder_opt.simulate.report.simulated_context`).
     """
     from .figures import design_figures
 
     figures = design_figures(design, robust)
     context = report_context(design, robust, figures=figures, origin=origin)
+    context["simulation"] = simulation
     return environment().get_template(TEMPLATE).render(**context)
 
 
@@ -60,7 +63,7 @@ def _check_suffix(path: str) -> str:
     return suffix
 
 
-def write_report(design, path, robust=None, *, origin: str | None = None) -> None:
+def write_report(design, path, robust=None, *, origin: str | None = None, simulation=None) -> None:
     """Write the report of ``design`` to ``path``: HTML or PDF, chosen by the suffix.
 
     The file is written atomically: it is either the old file or the whole new one.
@@ -80,6 +83,6 @@ def write_report(design, path, robust=None, *, origin: str | None = None) -> Non
         from .pdf import check_weasyprint, html_to_pdf
 
         check_weasyprint()  # fail before the figures are drawn
-        write_bytes_atomic(target, html_to_pdf(render_html(design, robust, origin=origin)))
+        write_bytes_atomic(target, html_to_pdf(render_html(design, robust, origin=origin, simulation=simulation)))
         return
-    write_text_atomic(target, render_html(design, robust, origin=origin))
+    write_text_atomic(target, render_html(design, robust, origin=origin, simulation=simulation))

@@ -2,19 +2,21 @@
 
 MODEL.md's belt friction drops out for *every* pressure distribution whose
 centre of pressure lies under the centre of mass. The simulation samples such
-distributions: the part stands on small spherical feet, and since it is a free
-rigid body at rest on a flat floor, statics puts the centre of pressure of the
-feet's loads exactly under the centre of mass whenever that point lies inside
-the feet's convex hull. A tripod is statically determinate (its loads are the
-barycentric coordinates of the centre of mass); with more feet MuJoCo's
-compliant contacts share the load.
+distributions: the part stands on small spherical feet. It cannot tip (the
+simulated part moves in x, y, yaw and z only, see
+:mod:`feeder_opt.simulate.scene`), so statics does not share its weight among
+the feet; MuJoCo's compliant contacts do, equally, since every foot sinks the
+same depth with the same compliance (``tests/test_simulate.py`` reads the loads
+back). The feet are therefore placed with their **centroid at the centre of
+mass**: the centre of pressure lies exactly under it. What varies between
+families is where the feet are, i.e. how the floor resists turning.
 
 Families (``--support``):
 
-``tripod``   three feet anywhere under the hull; loads often very unequal
-``uniform``  many feet on a jittered grid; near-equal loads
-``random``   four to six feet at random points; a few unequal loads
-``rim``      feet near the hull's corners
+``tripod``   three feet anywhere under the hull
+``uniform``  many feet on a jittered grid (close to uniform pressure)
+``random``   four to six feet at random points
+``rim``      feet near the hull's corners (pressure at the rim: the slowest turning)
 ``mixed``    one of the four above, chosen per trial
 
 Feet are in the body frame of the part (centre of mass at the origin), in the
@@ -68,15 +70,24 @@ def _inside(region: Polygon, rng, n: int) -> np.ndarray:
     return np.array(out)
 
 
+def _centred(feet: np.ndarray, region: Polygon):
+    """``feet`` moved so that their centroid is the centre of mass, or None if one leaves ``region``."""
+    feet = feet - feet.mean(axis=0)
+    grown = region.buffer(1e-9 * max(region.bounds[2] - region.bounds[0], 1e-300))  # corners lie on it
+    return feet if all(grown.contains(Point(p)) for p in feet) else None
+
+
 def _tries(q, rng, make) -> np.ndarray:
-    """Draw feet with ``make`` until the centre of mass is well inside them."""
+    """Draw feet with ``make`` until, centred, they stay under the part around the centre of mass."""
     a = float(np.hypot(q[:, 0], q[:, 1]).max())
     region = _region(q)
     for _ in range(500):
-        feet = make(region, rng)
-        if com_margin(feet) >= MIN_MARGIN * a * (region.area / Polygon(q).area) ** 0.5:
+        feet = _centred(make(region, rng), region)
+        if feet is not None and com_margin(feet) >= MIN_MARGIN * a * (region.area / Polygon(q).area) ** 0.5:
             return feet
-    return _rim(region, rng)  # always holds the centre of mass: the part's own corners, inset
+    # the least: three feet in a small triangle about the centre of mass
+    ang = np.radians([90.0, 210.0, 330.0])
+    return 0.5 * MIN_MARGIN * a * np.c_[np.cos(ang), np.sin(ang)] * 4
 
 
 def _grid(region: Polygon, rng) -> np.ndarray:

@@ -18,10 +18,10 @@ import numpy as np
 from ..errors import FeederError
 from ..mechanics.exits import check_exit
 from .feet import MAX_FEET, SUPPORT_FAMILIES, support_feet
-from .predict import predict
+from .predict import RANGE_TOL_DEG, predict
 from .result import SimulationResult, classify
 from .scene import build_scene, scene_xml
-from .trial import Simulator, TrialSpec
+from .trial import FLUSH_DEG, Simulator, TrialSpec
 
 __all__ = ["SimulationError", "simulate_fences", "simulate_design", "trial_starts", "DEFAULTS"]
 
@@ -125,7 +125,7 @@ def simulate_fences(part, fences, exit: str = "band", *, mu: float = 0.3, trials
     records = tuple(_run(spec, tasks, workers))
     settings = {"fence_friction": phys_mu, "model_friction": mu, "floor_friction": floor_friction,
                 "belt_speed": belt_speed, "timestep_s": timestep, "support": support, "workers": workers,
-                "units": part.units}
+                "units": part.units, "exit_range_tol_deg": RANGE_TOL_DEG, "flush_deg": FLUSH_DEG}
     return SimulationResult(part, prediction, records, tuple(classify(r, prediction) for r in records), seed,
                             f"mujoco {mujoco.__version__}", time.perf_counter() - t0, settings, design, scene)
 
