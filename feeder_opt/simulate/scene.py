@@ -161,7 +161,12 @@ def build_scene(part, gammas, mu: float, exit: str) -> Scene:
                  radius=a, drop_x=(min(lo, hi), max(lo, hi)), drop_y=2.5 * a, units=part.units, exit=exit)
 
 
-def _box(name: str, p0, p1, side: int, th: float, height: float, s: float, mu: float) -> str:
+def _box(name: str, p0, p1, side: int, th: float, height: float, s: float) -> str:
+    """A wall piece whose face on the part's side is exactly the segment ``p0 -> p1``.
+
+    Boxes end at their segment's ends: consecutive pieces then meet on that face
+    without a step (a box lengthened past a kink left a tooth that caught parts).
+    """
     p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
     d = p1 - p0
     length = float(np.hypot(*d))
@@ -169,7 +174,7 @@ def _box(name: str, p0, p1, side: int, th: float, height: float, s: float, mu: f
     left = np.array([-t[1], t[0]])
     centre = 0.5 * (p0 + p1) - side * left * th / 2.0
     ang = float(deg(math.atan2(t[1], t[0])))
-    return (f'<geom name="{name}" type="box" size="{s * (length / 2 + th / 2):.6g} {s * th / 2:.6g} '
+    return (f'<geom name="{name}" type="box" size="{s * length / 2:.6g} {s * th / 2:.6g} '
             f'{s * height / 2:.6g}" pos="{s * centre[0]:.6g} {s * centre[1]:.6g} {s * height / 2:.6g}" '
             f'euler="0 0 {ang:.9g}" contype="0" conaffinity="0"/>')
 
@@ -221,11 +226,11 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, mu_floor: float, 
     wall_h = 2.5 * (h + 2 * rf)
     verts = " ".join(f"{s * x:.9g} {s * y:.9g} {s * z:.9g}" for z in (-h / 2, h / 2) for x, y in q)
     m, inertia = _prism_inertia(np.asarray(q, float) * s, h * s, density)
-    geoms = [_box(f"seg{i}", g.p0, g.p1, g.side, th, wall_h, s, mu_fence) for i, g in enumerate(scene.segments)]
+    geoms = [_box(f"seg{i}", g.p0, g.p1, g.side, th, wall_h, s) for i, g in enumerate(scene.segments)]
     names = [f"seg{i}" for i in range(len(scene.segments))] + ["wall_left", "wall_right"]
     y0, y1 = scene.bottom - 2 * a, scene.top + 2 * a
-    geoms.append(_box("wall_left", (0.0, y1), (0.0, y0), 1, th, wall_h, s, mu_fence))
-    geoms.append(_box("wall_right", (scene.width, y0), (scene.width, y1), 1, th, wall_h, s, mu_fence))
+    geoms.append(_box("wall_left", (0.0, y1), (0.0, y0), 1, th, wall_h, s))
+    geoms.append(_box("wall_right", (scene.width, y0), (scene.width, y1), 1, th, wall_h, s))
     feet = "\n".join(f'<geom name="foot{i}" type="sphere" size="{s * rf:.6g}" pos="0 0 {-s * (h / 2 + rf):.6g}" '
                      f'contype="1" conaffinity="0" mass="0" friction="0 0 0" condim="3"/>' for i in range(n_feet))
     full = " ".join(f"{v:.9g}" for v in inertia)

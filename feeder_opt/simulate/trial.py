@@ -7,7 +7,8 @@ contact: the skipped time is spent in pure rest, so the outcome is the same,
 and a trial costs only its contact phases.
 
 Outcomes (see :mod:`feeder_opt.simulate.result`): ``success``, ``wrong_edge``,
-``jammed`` (touching one fence, at rest on the ground for :data:`JAM_SECONDS`),
+``jammed`` (at rest on the ground for :data:`JAM_SECONDS` with a fence touched in the
+last :data:`TOUCH_SECONDS`),
 ``tumbled`` (tilted by more than :data:`TILT_DEG`, or off the belt) and
 ``unresolved`` (not settled past the last fence within the time limit).
 """
@@ -27,6 +28,7 @@ __all__ = ["TrialSpec", "TrialRecord", "Simulator", "CHUNK", "FLUSH_DEG", "JAM_S
 CHUNK = 10
 FLUSH_DEG = 1.0  # an edge within this of the fence's direction is resting on it
 JAM_SECONDS = 1.5
+TOUCH_SECONDS = 0.25  # a fence touched this recently still holds the part (contacts flicker)
 TILT_DEG = 25.0
 REST_SPEED = 0.01  # fraction of the belt speed
 REST_SPIN = 0.05  # rad/s
@@ -165,7 +167,7 @@ class Simulator:
         m, d, s, v = self.model, self.data, self.s, self.v
         self._reset(feet, theta0, x0)
         k = len(self.spec.scene.gammas)
-        edges, poses, jam_since = [None] * k, [], None
+        edges, poses, jam_since, last_touch, last_fence = [None] * k, [], None, -1.0, None
         pq, pv, gammas = self.part_q, self.part_v, self.spec.scene.gammas
 
         def done(outcome, fence=None, theta=None):
@@ -186,10 +188,12 @@ class Simulator:
                 j = self._flush_edge(gammas[i], theta)
                 edges[i] = j if j is not None else edges[i]
             vel, spin = d.qvel[pv:pv + 3], float(d.qvel[pv + (3 if self.planar else 5)])
-            if touched and math.hypot(vel[0], vel[1] - v) < 0.02 * v:
-                jam_since = d.time if jam_since is None else jam_since
+            if touched:
+                last_touch, last_fence = d.time, max(touched)
+            if d.time - last_touch < TOUCH_SECONDS and math.hypot(vel[0], vel[1] - v) < 0.02 * v:
+                jam_since = d.time if jam_since is None else jam_since  # contact may flicker: keep counting
                 if d.time - jam_since > JAM_SECONDS:
-                    return done("jammed", fence=max(touched))
+                    return done("jammed", fence=last_fence)
             else:
                 jam_since = None
             if any_frame or math.hypot(vel[0], vel[1]) > REST_SPEED * v or abs(spin) > REST_SPIN:
