@@ -22,7 +22,7 @@ from feeder_opt.search import FeederModel, shortest_feeder
 from feeder_opt.simulate import OUTCOMES, simulate_design, simulate_fences, simulation_json, wilson_interval
 from feeder_opt.simulate.feet import SUPPORT_FAMILIES, com_margin, support_feet
 from feeder_opt.simulate.predict import predict
-from feeder_opt.simulate.scene import VERTICAL_MU, build_scene, scene_xml
+from feeder_opt.simulate.scene import build_scene, scene_xml
 from feeder_opt.simulate.trial import Simulator, TrialSpec
 
 from conftest import MODELS, modules_loaded_by
@@ -91,9 +91,8 @@ def test_contacts_get_the_model_friction_and_the_floor_its_own():
                 assert c.friction[0] == pytest.approx(0.45) and c.friction[1] == pytest.approx(0.45)
                 seen.add("floor")
             elif "prism" in names:
-                # first tangent vertical, second along the fence: mu in the belt's plane only
-                assert abs(c.frame[5]) == pytest.approx(1.0, abs=1e-9) and abs(c.frame[2]) < 1e-9
-                assert c.friction[0] == pytest.approx(VERTICAL_MU) and c.friction[1] == pytest.approx(0.3)
+                assert abs(c.frame[2]) < 1e-9  # horizontal normal
+                assert c.friction[0] == pytest.approx(0.3) and c.friction[1] == pytest.approx(0.3)
                 assert c.dim == 3
                 seen.add("fence")
         if seen == {"floor", "fence"}:

@@ -20,17 +20,19 @@ one radius; the later fences move downstream by the tail's drop.
 
 The part is its convex hull extruded to a thin prism (height 0.15 a) standing
 on spherical feet (radius 0.05 a) -- see :mod:`feeder_opt.simulate.feet`.
-Collision bits keep the feet on the floor and the prism on the fences and
-walls, so the floor carries the part only through its feet.
+Collision bits keep the feet on the floor; the prism touches only the fences
+and walls, through explicit pairs; so the floor carries the part only through
+its feet.
 
 Friction: MuJoCo combines two geoms' contact parameters by priority -- the
 geom with the higher ``priority`` gives the contact its friction, ``condim``,
 ``solref`` and ``solimp``; only at equal priority are frictions combined by
 their element-wise maximum (and ``solmix`` weights solref/solimp). The floor
 and the fences get priority 1 and carry the belt's and the fences' friction;
-the part's geoms have priority 0 and friction 0. So a part-fence contact has
-exactly ``mu`` and a foot-floor contact exactly the floor's value
-(``tests/test_simulate.py`` reads them back from ``mjData.contact``). Cones
+the part's geoms have priority 0 and friction 0, so a foot-floor contact has
+exactly the floor's value; part-fence contacts are explicit ``<pair>`` elements
+with exactly ``mu`` (``tests/test_simulate.py`` reads both back from
+``mjData.contact``). Cones
 are elliptic (``cone="elliptic"``): pyramidal cones make the friction force,
 and so pushing, depend on the direction of sliding.
 """
@@ -55,7 +57,6 @@ HEIGHT = 0.15  # prism height, in part radii
 FOOT = 0.05  # foot radius, in part radii
 THICK = 0.08  # fence thickness, in part radii
 FRAME_MASS_RATIO = 1e8
-VERTICAL_MU = 1e-4  # part-fence friction across the belt plane (MuJoCo needs > 0)
 Z_DAMPING = 10.0  # vertical damping of the part, in part masses per timestep
 
 
@@ -180,14 +181,15 @@ def _box(name: str, p0, p1, side: int, th: float, height: float, s: float) -> st
 
 
 def _pairs(names, mu: float) -> str:
-    """Explicit part-fence contact pairs: friction ``mu`` along the fence, none vertically.
+    """Explicit part-fence contact pairs with friction ``mu`` (isotropic, elliptic cone).
 
-    MuJoCo's contact frame for a horizontal normal ``n`` has its first tangent
-    vertical and its second ``n x z`` horizontal (``tests/test_simulate.py``
-    checks it), so ``friction="VERT mu ..."`` gives an anisotropic elliptic cone
-    with the model's ``mu`` in the plane of the belt.
+    Pairs bypass MuJoCo's combination of geom frictions (priority, else the
+    element-wise maximum) so a part-fence contact has exactly the model's ``mu``.
+    (An anisotropic cone with no vertical friction cannot be had reliably: MuJoCo
+    builds the contact frame from the normal alone, and its first tangent is
+    vertical only when ``|n_y| >= 0.5``, i.e. for fences flatter than 60 degrees.)
     """
-    return "\n".join(f'<pair geom1="prism" geom2="{n}" condim="3" friction="{VERTICAL_MU:.6g} {mu:.9g} 0 0 0"/>'
+    return "\n".join(f'<pair geom1="prism" geom2="{n}" condim="3" friction="{mu:.9g} {mu:.9g} 0 0 0"/>'
                      for n in names)
 
 
