@@ -13,7 +13,7 @@ Outcomes, each trial counted exactly once:
 Examples
 --------
 >>> [round(x, 4) for x in wilson_interval(196, 200)]
-[0.9496, 0.9922]
+[0.9497, 0.9922]
 >>> wilson_interval(0, 0)
 (0.0, 1.0)
 """
