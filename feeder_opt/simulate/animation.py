@@ -17,7 +17,7 @@ import tempfile
 
 import numpy as np
 
-from ..report.layout import placed_outline
+from .scene import placed_outline
 from .runner import SimulationError
 
 __all__ = ["write_animation", "animation_frames", "MAX_FRAMES"]

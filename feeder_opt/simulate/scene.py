@@ -45,9 +45,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry.angles import deg, rad
-from ..report.layout import belt_layout
+from ..report.layout import belt_layout, placed_outline  # the one import of the layout module
 
-__all__ = ["Segment", "Scene", "build_scene", "scene_xml", "UNIT_METRES", "TAIL_SEGMENTS"]
+__all__ = ["Segment", "Scene", "build_scene", "scene_xml", "placed_outline", "UNIT_METRES", "TAIL_SEGMENTS"]
 
 UNIT_METRES = {"mm": 1e-3, "cm": 1e-2, "m": 1.0, "in": 0.0254, "inch": 0.0254}
 TAIL_SEGMENTS = 8
