@@ -37,7 +37,7 @@ EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
 
 CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"]}
 
-_COMMANDS = ("analyze", "design", "batch", "report", "layout")
+_COMMANDS = ("analyze", "design", "batch", "report", "layout", "simulate")
 
 
 def fail(error: BaseException | str, code: int = EXIT_INVALID) -> NoReturn:

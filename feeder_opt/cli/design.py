@@ -21,6 +21,7 @@ from ..io.safe_text import printable
 from .guard import refuse_overwriting_inputs, shown
 from .layout import layout_options, write_design_layout
 from .options import AngleRange, cad_options, compose, design_options, json_option, report_option, symmetry_tol_option
+from .simulate import run_simulation, simulate_option, simulated_design, with_simulation
 
 __all__ = ["command", "robust_options", "robust_search_options", "implied_robust", "build_model",
            "build_uncertainty", "alternatives_line", "run_design", "outline_tol_option", "as_made_model"]
@@ -209,15 +210,18 @@ def run_design(part, model, *, robust=False, uncertainty=None, cap=50, min_margi
 @json_option()
 @report_option()
 @layout_options()
+@simulate_option()
 @report_errors
 def command(part, friction, angles, angle_step, exit_model, max_fences, time_limit, symmetry_tol, chord_tol, layer,
             element, outline_tol, robust, friction_range, com_radius, prefer, cap, min_margin, max_angle, json_out,
-            report_out, belt_width, clearance, layout_out):
+            report_out, belt_width, clearance, layout_out, simulate_n):
     """The shortest fence feeder for PART (docs/model.md), verified by simulation.
 
     --friction-range, --com-radius R > 0 (without --outline-tol), --min-margin
     and --max-angle imply --robust. With --robust every fence with its error
-    stays within --angles (or up to --max-angle).
+    stays within --angles (or up to --max-angle). --simulate N runs N MuJoCo
+    trials of the design, or, when straight fences have no certified feeder,
+    of the uncertified straight-fence design.
 
     Exit codes: 0 found, 1 invalid input, 2 usage error, 3 no feeder within
     --max-fences (the JSON then says "feasible": false), 130 interrupted.
@@ -237,12 +241,13 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
     lay = None
     if design.feasible and (belt_width is not None or layout_out is not None or clearance is not None):
         lay = write_design_layout(design, layout_out, belt_width, clearance)
+    sim = run_simulation(simulated_design(design), simulate_n, filmstrip=report_out is not None)
     if json_out is not None:
-        write_json_atomic(json_out, design_to_json(design, robust=rres, layout=lay))
+        write_json_atomic(json_out, with_simulation(design_to_json(design, robust=rres, layout=lay), sim))
     if report_out is not None:
         from ..report import write_report  # matplotlib, jinja2 (and WeasyPrint) only when asked for
 
-        write_report(design, report_out, robust=rres)
+        write_report(design, report_out, robust=rres, simulation=sim and sim["section"])
         click.echo(f"wrote report {report_out}", err=True)
     console = Console(file=sys.stdout if json_out != "-" else sys.stderr, highlight=False,
                       width=None if sys.stdout.isatty() else 120, soft_wrap=True)  # no breaks inside a phrase
@@ -251,8 +256,14 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
 
         lines = [f"{p.label}: no {EXIT_NAMES[model.exit]} feeder within {model.max_fences} fences"]
         lines += no_feeder_lines(design) + [f"note: {note}" for note in part_notes(p)]
+        if sim:  # the uncertified straight-fence design, simulated
+            u = simulated_design(design)
+            lines.append(f"no certified {EXIT_NAMES[model.exit]} feeder; uncertified {u.n_fences} fences "
+                         f"({', '.join(f'{g:+g}' for g in u.angles)}), simulated: {sim['line']}")
         for line in lines:
             click.echo(printable(line), err=json_out == "-")
         exit_with(EXIT_NO_FEEDER)
     if json_out != "-":
         render_design(design, console, rres, n, capped)
+        if sim:
+            console.print(f"simulated: {sim['line']}")
