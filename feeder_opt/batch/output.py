@@ -22,8 +22,8 @@ from .jobs import (
     _MODEL_COLUMNS,
 )
 from .pool import (
-    _execute,
     _prepare,
+    _run_jobs,
     find_part_files,
     make_jobs,
 )
@@ -200,7 +200,7 @@ class _Output:
 def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None, resume: bool = False,
               exits=None, workers: int | None = None, robust: bool = False, uncertainty=None, cap: int = 50,
               checkpoint_seconds: float = 2.0, on_result=None, stream=None, reports=None,
-              symmetry_tol: float | None = None) -> BatchRun:
+              symmetry_tol: float | None = None, client=None) -> BatchRun:
     """Design every part file under ``paths`` and write one record per (part, exit model).
 
     ``out`` ends in ``.jsonl`` or ``.csv``; without it, JSON lines go to ``stream``
@@ -214,7 +214,9 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
     designed part also gets an HTML report there, and ``index.html`` in it lists
     every record with a link to its report (written at the end, also when
     interrupted; resumed records keep the reports they had). ``symmetry_tol``
-    is that of :func:`~feeder_opt.make_part` for every part.
+    is that of :func:`~feeder_opt.make_part` for every part. With ``client`` (a
+    ``distributed.Client``) the parts are designed on its Dask cluster (see
+    :mod:`feeder_opt.batch.dask_pool`): the same records, ``workers`` ignored.
 
     Raises
     ------
@@ -229,6 +231,10 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
     if resume and out is None:
         raise ValueError("resume needs an output file")
     settings, exits, workers = _prepare(model, exits, workers, robust, uncertainty, cap, reports, symmetry_tol)
+    if client is not None:
+        from .dask_pool import cluster_threads
+
+        workers = cluster_threads(client)
     files = find_part_files(paths)
     jobs = make_jobs(files, exits, settings.reports is not None)
     keys = [(j.item, j.exit) for j in jobs]
@@ -241,7 +247,7 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
     if on_result is not None:
         on_result(None, 0, len(todo))
     try:
-        with contextlib.closing(_execute(todo, settings, run.workers)) as results:
+        with contextlib.closing(_run_jobs(todo, settings, run.workers, client)) as results:
             for res in results:
                 output.add((res.source, res.exit), _entry(res.record, fmt))
                 run.designed += 1

@@ -261,7 +261,8 @@ def make_jobs(items, exits, reports: bool) -> list[_Job]:
 
 
 def design_many(paths_or_parts, model: FeederModel | None = None, *, exits=None, workers: int | None = None,
-                robust: bool = False, uncertainty=None, cap: int = 50, reports=None, symmetry_tol=None):
+                robust: bool = False, uncertainty=None, cap: int = 50, reports=None, symmetry_tol=None,
+                client=None):
     """Design many parts in parallel; yield a :class:`BatchResult` per (part, exit model) as each completes.
 
     Parameters
@@ -282,12 +283,24 @@ def design_many(paths_or_parts, model: FeederModel | None = None, *, exits=None,
     symmetry_tol : float, optional
         For part files: the symmetry tolerance of :func:`~feeder_opt.make_part`
         (parts given as :class:`~feeder_opt.Part` keep their own).
+    client : distributed.Client, optional
+        Run the jobs on this Dask cluster instead of local processes (``workers``
+        is then ignored): the same records, see :mod:`feeder_opt.batch.dask_pool`.
 
     Results come in completion order; ``BatchResult.index`` is the part's input
     position. Closing the generator early stops the workers.
     """
     settings, exits, workers = _prepare(model, exits, workers, robust, uncertainty, cap, reports, symmetry_tol)
     jobs = make_jobs(_items(paths_or_parts), exits, settings.reports is not None)
-    return _execute(jobs, settings, max(1, min(workers, len(jobs))))
+    return _run_jobs(jobs, settings, max(1, min(workers, len(jobs))), client)
+
+
+def _run_jobs(jobs, settings: _Settings, workers: int, client=None):
+    """The results of ``jobs``: from the local pool, or from the Dask cluster of ``client``."""
+    if client is None:
+        return _execute(jobs, settings, workers)
+    from .dask_pool import execute_on
+
+    return execute_on(client, jobs, settings)
 
 

@@ -14,6 +14,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, ProgressColum
 from rich.text import Text
 
 from ..batch import default_workers, find_part_files, run_batch, summary_lines
+from ..batch.dask_pool import LOCAL, check_scheduler, dask_client
 from ..io.parts import SUPPORTED_SUFFIXES
 from ..mechanics.exits import EXIT_MODELS
 from . import EXIT_INVALID, EXIT_OK, exit_with, report_errors
@@ -92,17 +93,27 @@ def _sigterm_interrupts():
         signal.signal(signal.SIGTERM, previous)
 
 
+def _scheduler(ctx, param, value):
+    try:
+        return None if value is None else check_scheduler(value)
+    except ValueError as e:
+        raise click.BadParameter(str(e)) from None
+
+
 @click.command("batch")
 @click.argument("paths", nargs=-1, required=True, metavar="PATH...",
                 type=click.Path(exists=True, path_type=str))
 @batch_options()
 @_model_options()
 @robust_options()
+@click.option("--scheduler", "scheduler", default=None, metavar="tcp://HOST:PORT|local",
+              callback=_scheduler,
+              help="Run the parts on this Dask scheduler (or on a LocalCluster of --workers processes).")
 @click.option("--checkpoint-seconds", "checkpoint_seconds", type=click.FloatRange(min=0), default=2.0,
               hidden=True, help="Rewrite --out at least this often (seconds).")
 @report_errors
 def command(paths, out, workers, resume, reports, friction, angles, angle_step, exit_model, max_fences,
-            symmetry_tol, time_limit, robust, friction_range, com_radius, prefer, cap, checkpoint_seconds):
+            symmetry_tol, time_limit, robust, friction_range, com_radius, prefer, cap, scheduler, checkpoint_seconds):
     """Design every part file under PATH... (folders are searched recursively).
 
     One record per part and exit model, in path order: the design JSON plus
@@ -119,6 +130,8 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
     """
     if resume and out is None:
         raise click.UsageError("--resume needs --out FILE")
+    if scheduler not in (None, LOCAL) and workers is not None:
+        raise click.UsageError(f"--workers is for the local pool and --scheduler local, not {scheduler}")
     model = build_model(friction, angles, angle_step, "band" if exit_model == "all" else exit_model,
                         max_fences, time_limit)
     unc = build_uncertainty(friction_range, com_radius, prefer) if robust else None
@@ -133,9 +146,11 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
                 bar.update(task, completed=done, total=total)
 
         try:
-            run = run_batch(paths, model, out=out, resume=resume, exits=exit_model, workers=workers,
-                            robust=robust, uncertainty=unc, cap=cap, checkpoint_seconds=checkpoint_seconds,
-                            on_result=on_result, stream=sys.stdout, reports=reports, symmetry_tol=symmetry_tol)
+            with dask_client(scheduler, workers=workers) if scheduler else contextlib.nullcontext() as client:
+                run = run_batch(paths, model, out=out, resume=resume, exits=exit_model, workers=workers,
+                                robust=robust, uncertainty=unc, cap=cap, checkpoint_seconds=checkpoint_seconds,
+                                on_result=on_result, stream=sys.stdout, reports=reports, symmetry_tol=symmetry_tol,
+                                client=client)
         except KeyboardInterrupt:
             where = f"; the records so far are in {out}, continue with --resume" if out else ""
             click.echo(f"interrupted{where}", err=True)
