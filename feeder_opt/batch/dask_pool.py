@@ -27,6 +27,7 @@ only when a cluster is used.
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import dataclasses
 import logging
@@ -46,6 +47,9 @@ __all__ = ["ClusterError", "LOCAL", "check_scheduler", "cluster_threads", "dask_
 LOCAL = "local"
 LOCAL_ALLOWED_FAILURES = 1  # the local cluster re-runs a dead worker's part once
 CONNECT_TIMEOUT = 10.0  # seconds to reach a scheduler
+# one retry; one task per worker thread at a time, so a dying worker takes no queued part with it
+_LOCAL_CONFIG = {"distributed.scheduler.allowed-failures": LOCAL_ALLOWED_FAILURES,
+                 "distributed.scheduler.worker-saturation": 1.0}
 _ADDRESS = re.compile(r"(tcp|tls)://(\[[0-9A-Fa-f:.]+\]|[^\s/:\[\]]+):[0-9]{1,5}")
 
 
@@ -79,7 +83,7 @@ def _distributed():
 
 @contextlib.contextmanager
 def dask_client(scheduler: str, *, workers: int | None = None, memory_limit="auto",
-                timeout: float = CONNECT_TIMEOUT):
+                timeout: float | None = None, quiet: bool = False):
     """A ``distributed.Client`` of ``scheduler``, closed on exit.
 
     Parameters
@@ -92,8 +96,10 @@ def dask_client(scheduler: str, *, workers: int | None = None, memory_limit="aut
         Only for ``local`` (default: every core).
     memory_limit : str or int
         Only for ``local``: per worker, as Dask takes it (``"auto"``, ``"500MiB"``).
-    timeout : float
-        Seconds to wait for the scheduler.
+    timeout : float, optional
+        Seconds to wait for the scheduler (default :data:`CONNECT_TIMEOUT`).
+    quiet : bool
+        Silence Dask's own log (the command line says what went wrong in one line).
 
     Raises
     ------
@@ -103,24 +109,42 @@ def dask_client(scheduler: str, *, workers: int | None = None, memory_limit="aut
     check_scheduler(scheduler)
     distributed = _distributed()
     with contextlib.ExitStack() as stack:
+        if quiet:
+            stack.enter_context(_silenced("distributed"))
         if scheduler == LOCAL:
             import dask
 
             from .pool import default_workers
 
-            with dask.config.set({"distributed.scheduler.allowed-failures": LOCAL_ALLOWED_FAILURES}):
+            with dask.config.set(_LOCAL_CONFIG):
                 cluster = stack.enter_context(distributed.LocalCluster(
                     n_workers=workers or default_workers(), threads_per_worker=1, processes=True,
                     host="127.0.0.1", dashboard_address=None, memory_limit=memory_limit,
+                    scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},  # its HTTP server on a free port
                     silence_logs=logging.CRITICAL))
             address = cluster
         else:
             address = scheduler
         try:
-            client = distributed.Client(address, timeout=timeout, set_as_default=False)
+            client = distributed.Client(address, timeout=timeout or CONNECT_TIMEOUT, set_as_default=False)
         except (OSError, TimeoutError) as e:
             raise ClusterError(f"{scheduler}: cannot reach the Dask scheduler ({e})") from None
         yield stack.enter_context(client)
+
+
+@contextlib.contextmanager
+def _silenced(prefix: str):
+    """Silence the loggers ``prefix`` and ``prefix.*`` (Dask's config gives some their own levels)."""
+    names = [prefix, *(n for n in logging.root.manager.loggerDict if n.startswith(prefix + "."))]
+    loggers = [logging.getLogger(n) for n in names]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        for lg, level in zip(loggers, levels):
+            lg.setLevel(level)
 
 
 def cluster_threads(client) -> int:
@@ -227,10 +251,14 @@ def _collected(client, fut, job: _Job, settings: _Settings) -> BatchResult:
 
     from .pool import _outcome
 
-    if fut.status == "cancelled" or client.status != "running":
+    try:
+        exc = None if fut.status == "cancelled" else fut.exception()
+        value = fut.result() if fut.status == "finished" else None
+    except (Exception, asyncio.CancelledError):  # noqa: BLE001 -- the connection is gone, whatever it says
+        fut = None
+    if fut is None or fut.status == "cancelled" or client.status != "running":
         raise ClusterError(f"{client.scheduler.address}: lost the Dask scheduler; "
                            f"the records so far are kept, continue with --resume")
-    exc = fut.exception()
     if isinstance(exc, KilledWorker):
         tries = getattr(exc, "allowed_failures", None)
         tries = f" ({tries + 1} Dask workers in turn)" if isinstance(tries, int) else ""
@@ -238,7 +266,7 @@ def _collected(client, fut, job: _Job, settings: _Settings) -> BatchResult:
         return _result(job, _error_record(job, settings.model.replace(exit=job.exit), None, message))
     if exc is not None:  # e.g. a part that cannot be pickled: the local pool's error record
         return _outcome(fut, job, settings)
-    record, html = fut.result()
+    record, html = value
     if html is not None:
         _write_report_here(record, html, settings.reports, job)
     return _result(job, record)

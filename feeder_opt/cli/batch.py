@@ -146,7 +146,7 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
                 bar.update(task, completed=done, total=total)
 
         try:
-            with dask_client(scheduler, workers=workers) if scheduler else contextlib.nullcontext() as client:
+            with dask_client(scheduler, workers=workers, quiet=True) if scheduler else contextlib.nullcontext() as client:
                 run = run_batch(paths, model, out=out, resume=resume, exits=exit_model, workers=workers,
                                 robust=robust, uncertainty=unc, cap=cap, checkpoint_seconds=checkpoint_seconds,
                                 on_result=on_result, stream=sys.stdout, reports=reports, symmetry_tol=symmetry_tol,
