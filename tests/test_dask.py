@@ -333,3 +333,34 @@ def test_a_lost_scheduler_stops_the_batch_and_resume_finishes_it(tmp_path):
     run = run_batch([cat], out=str(out), exits="fence", resume=True, workers=2)
     assert run.skipped == len(kept)
     assert normalized(out) == normalized(ref)
+
+
+@pytest.mark.slow
+def test_ctrl_c_on_a_local_cluster_writes_the_records_and_stops_the_workers(tmp_path):
+    import psutil
+
+    cat = slow_catalogue(tmp_path / "cat", 12)
+    ref = local_reference([cat], tmp_path, exits="fence")
+    out = tmp_path / "out.jsonl"
+    batch = subprocess.Popen([str(DASK.with_name("feeder-opt")), "batch", str(cat), "--exit", "fence", "--out",
+                              str(out), "--scheduler", "local", "--workers", "2", "--checkpoint-seconds", "0"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        t0 = time.monotonic()
+        while not (out.exists() and out.read_text().count("\n") >= 2):
+            assert batch.poll() is None and time.monotonic() - t0 < 120, "the batch ended before Ctrl-C"
+            time.sleep(0.05)
+        children = psutil.Process(batch.pid).children(recursive=True)
+        assert children, "no worker processes"
+        os.kill(batch.pid, signal.SIGINT)  # the client only: it must stop its cluster itself
+        _, err = batch.communicate(timeout=60)
+    finally:
+        if batch.poll() is None:
+            os.killpg(batch.pid, signal.SIGKILL)
+    assert batch.returncode == 130 and "interrupted; the records so far are in" in err, err
+    _, alive = psutil.wait_procs(children, timeout=10)
+    assert not alive, f"left running: {alive}"
+    kept = normalized(out)
+    assert 2 <= len(kept) <= 12 and all(r["status"] == "ok" for r in kept)
+    run_batch([cat], out=str(out), exits="fence", resume=True, workers=2)
+    assert normalized(out) == normalized(ref)
