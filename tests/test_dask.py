@@ -78,9 +78,8 @@ def local_reference(paths, tmp_path, name="ref.jsonl", **kw) -> Path:
 
 # ----------------------------------------------------------------------------- the clusters
 def _stop(procs) -> None:
-    for p in reversed(procs):
-        with_group = p.poll() is None
-        if with_group:
+    for p in reversed(procs):  # workers first, then the scheduler
+        if p.poll() is None:
             os.killpg(p.pid, signal.SIGTERM)
     for p in reversed(procs):
         try:
@@ -295,7 +294,6 @@ def test_resume_across_the_local_pool_and_the_cluster(pair, tmp_path):
     run_batch(half, out=str(out2), exits="all", client=client)  # and the other way round
     run = run_batch([cat], out=str(out2), exits="all", resume=True, workers=2)
     assert (run.skipped, run.designed) == (12, 9)
-    assert out2.read_text().splitlines()[:3] != []
     assert normalized(out2) == normalized(ref)
 
 

@@ -104,7 +104,7 @@ def dask_client(scheduler: str, *, workers: int | None = None, memory_limit="aut
     Raises
     ------
     ClusterError
-        Dask is not installed, or the scheduler cannot be reached.
+        Dask is not installed, the local cluster does not start or the scheduler cannot be reached.
     """
     check_scheduler(scheduler)
     distributed = _distributed()
@@ -116,13 +116,15 @@ def dask_client(scheduler: str, *, workers: int | None = None, memory_limit="aut
 
             from .pool import default_workers
 
-            with dask.config.set(_LOCAL_CONFIG):
-                cluster = stack.enter_context(distributed.LocalCluster(
-                    n_workers=workers or default_workers(), threads_per_worker=1, processes=True,
-                    host="127.0.0.1", dashboard_address=None, memory_limit=memory_limit,
-                    scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},  # its HTTP server on a free port
-                    silence_logs=logging.CRITICAL))
-            address = cluster
+            try:
+                with dask.config.set(_LOCAL_CONFIG):
+                    address = stack.enter_context(distributed.LocalCluster(
+                        n_workers=workers or default_workers(), threads_per_worker=1, processes=True,
+                        host="127.0.0.1", dashboard_address=None, memory_limit=memory_limit,
+                        scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},  # its HTTP server on a free port
+                        silence_logs=logging.CRITICAL))
+            except (OSError, RuntimeError, ValueError) as e:
+                raise ClusterError(f"local: cannot start a Dask LocalCluster ({' '.join(str(e).split())})") from None
         else:
             address = scheduler
         try:
