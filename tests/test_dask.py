@@ -362,3 +362,15 @@ def test_ctrl_c_on_a_local_cluster_writes_the_records_and_stops_the_workers(tmp_
     assert 2 <= len(kept) <= 12 and all(r["status"] == "ok" for r in kept)
     run_batch([cat], out=str(out), exits="fence", resume=True, workers=2)
     assert normalized(out) == normalized(ref)
+
+
+def test_the_time_limit_holds_per_part_on_the_workers(pair, tmp_path):
+    _, client, _ = pair
+    model = FeederModel(exit="fence", time_limit=1e-6)
+    paths = [str(MODELS / "l-bracket.json"), str(MODELS / "square.json")]
+    ref = local_reference(paths, tmp_path, model=model)
+    out = tmp_path / "dask.jsonl"
+    run_batch(paths, model, out=str(out), client=client)
+    lb, sq = normalized(out)
+    assert lb["status"] == "error" and "time limit" in lb["error"] and sq["status"] == "ok"
+    assert [lb, sq] == normalized(ref)
