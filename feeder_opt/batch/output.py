@@ -26,8 +26,8 @@ from .jobs import (
     _MODEL_COLUMNS,
 )
 from .pool import (
-    _execute,
     _prepare,
+    _run_jobs,
     find_part_files,
     make_jobs,
 )
@@ -242,7 +242,7 @@ class _Output:
 def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None, resume: bool = False,
               exits=None, workers: int | None = None, robust: bool = False, uncertainty=None, cap: int = 50,
               checkpoint_seconds: float = 2.0, on_result=None, stream=None, reports=None,
-              symmetry_tol: float | None = None, cad_options: dict | None = None) -> BatchRun:
+              symmetry_tol: float | None = None, cad_options: dict | None = None, client=None) -> BatchRun:
     """Design every part file under ``paths`` and write one record per (part, exit model).
 
     ``out`` ends in ``.jsonl`` or ``.csv``; without it, JSON lines go to ``stream``
@@ -259,7 +259,9 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
     interrupted; resumed records keep the reports they had). ``symmetry_tol``
     is that of :func:`~feeder_opt.make_part` for every part; ``cad_options``
     (``chord_tol``, ``layer``, ``element``) go to :func:`~feeder_opt.read_part`
-    for every DXF and SVG part.
+    for every DXF and SVG part. With ``client`` (a ``distributed.Client``) the
+    parts are designed on its Dask cluster (see :mod:`feeder_opt.batch.dask_pool`):
+    the same records, ``workers`` ignored.
 
     Raises
     ------
@@ -276,15 +278,20 @@ def run_batch(paths, model: FeederModel | None = None, *, out: str | None = None
         raise ValueError("resume needs an output file")
     settings, exits, workers = _prepare(model, exits, workers, robust, uncertainty, cap, reports, symmetry_tol)
     settings = replace(settings, read_options=tuple(sorted((cad_options or {}).items())))
+    if client is not None:
+        from .dask_pool import cluster_threads
+
+        workers = cluster_threads(client)
     files = find_part_files(paths)
     jobs = make_jobs(files, exits, settings.reports is not None)
     keys = [(j.item, j.exit) for j in jobs]
     with exclusive_lock(out) if out is not None else contextlib.nullcontext():
         return _run_locked(t0, fmt, resume, settings, exits, workers, jobs, keys, out, stream, checkpoint_seconds,
-                           on_result)
+                           on_result, client)
 
 
-def _run_locked(t0, fmt, resume, settings, exits, workers, jobs, keys, out, stream, checkpoint_seconds, on_result):
+def _run_locked(t0, fmt, resume, settings, exits, workers, jobs, keys, out, stream, checkpoint_seconds, on_result,
+                client):
     existing = _read_existing(out, fmt, settings.model, settings.symmetry_tol, settings.read_options) if resume else {}
     mine = set(keys)
     others = [k for k in existing if k not in mine]  # kept, after this run's records
@@ -296,7 +303,7 @@ def _run_locked(t0, fmt, resume, settings, exits, workers, jobs, keys, out, stre
     if on_result is not None:
         on_result(None, 0, len(todo))
     try:
-        with contextlib.closing(_execute(todo, settings, run.workers)) as results:
+        with contextlib.closing(_run_jobs(todo, settings, run.workers, client)) as results:
             for res in results:
                 output.add((res.source, res.exit), _entry(res.record, fmt))
                 run.designed += 1

@@ -92,6 +92,17 @@ def _sigterm_interrupts():
         signal.signal(signal.SIGTERM, previous)
 
 
+def _scheduler(ctx, param, value):
+    if value is None:
+        return None
+    from ..batch.dask_pool import check_scheduler  # dask itself only when a cluster is used
+
+    try:
+        return None if value is None else check_scheduler(value)
+    except ValueError as e:
+        raise click.BadParameter(str(e)) from None
+
+
 @click.command("batch")
 @click.argument("paths", nargs=-1, required=True, metavar="PATH...",
                 type=click.Path(exists=True, path_type=str))
@@ -100,12 +111,15 @@ def _sigterm_interrupts():
 @outline_tol_option()
 @robust_options()
 @cad_options()
+@click.option("--scheduler", "scheduler", default=None, metavar="tcp://HOST:PORT|local",
+              callback=_scheduler,
+              help="Run the parts on this Dask scheduler (or on a LocalCluster of --workers processes).")
 @click.option("--checkpoint-seconds", "checkpoint_seconds", type=click.FloatRange(min=0), default=2.0,
               hidden=True, help="Rewrite --out at least this often (seconds).")
 @report_errors
 def command(paths, out, workers, resume, reports, friction, angles, angle_step, exit_model, max_fences,
             symmetry_tol, time_limit, outline_tol, robust, friction_range, com_radius, prefer, cap, chord_tol, layer,
-            element, checkpoint_seconds):
+            element, scheduler, checkpoint_seconds):
     """Design every part file under PATH... (folders are searched recursively).
 
     One record per part and exit model, in path order: the design JSON plus
@@ -121,9 +135,12 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
     error, 130 interrupted.
     """
     from ..batch import find_part_files, run_batch, summary_lines  # the pool only when a batch runs
+    from ..batch.dask_pool import LOCAL, dask_client
 
     if resume and out is None:
         raise click.UsageError("--resume needs --out FILE")
+    if scheduler not in (None, LOCAL) and workers is not None:
+        raise click.UsageError(f"--workers is for the local pool and --scheduler local, not {scheduler}")
     model = build_model(friction, angles, angle_step, "band" if exit_model == "all" else exit_model,
                         max_fences, time_limit)
     model = as_made_model(model, outline_tol, com_radius)
@@ -143,10 +160,12 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
                 bar.update(task, completed=done, total=total)
 
         try:
-            run = run_batch(paths, model, out=out, resume=resume, exits=exit_model, workers=workers,
-                            robust=robust, uncertainty=unc, cap=cap, checkpoint_seconds=checkpoint_seconds,
-                            on_result=on_result, stream=sys.stdout, reports=reports, symmetry_tol=symmetry_tol,
-                            cad_options={"chord_tol": chord_tol, "layer": layer, "element": element})
+            with dask_client(scheduler, workers=workers, quiet=True) if scheduler else contextlib.nullcontext() as client:
+                run = run_batch(paths, model, out=out, resume=resume, exits=exit_model, workers=workers,
+                                robust=robust, uncertainty=unc, cap=cap, checkpoint_seconds=checkpoint_seconds,
+                                on_result=on_result, stream=sys.stdout, reports=reports, symmetry_tol=symmetry_tol,
+                                cad_options={"chord_tol": chord_tol, "layer": layer, "element": element},
+                                client=client)
         except KeyboardInterrupt:
             where = f"; the records so far are in {out}, continue with --resume" if out else ""
             click.echo(f"interrupted{where}", err=True)
