@@ -133,6 +133,14 @@ def test_dxf_audits_reads_back_and_is_deterministic(quad_belt, tmp_path):
         assert radius == pytest.approx(f["tail"]["radius"], rel=1e-6)
     belt = [e for e in doc.modelspace().query("LINE[layer=='BELT']")]
     assert sorted(round(e.dxf.start.x, 6) for e in belt) == [0.0, round(js["belt_width"], 6)]
+    linear = [d for d in doc.modelspace().query("DIMENSION") if d.dxf.dimtype & 7 in (0, 1)]
+    assert linear  # every length dimension shows the length itself (DIMLFAC 1: one drawing unit, one mm)
+    for d in linear:
+        assert doc.dimstyles.get(d.dxf.dimstyle).dxf.dimlfac == 1.0
+    widths = [d.get_measurement() for d in linear]
+    assert any(w == pytest.approx(js["belt_width"]) for w in widths)
+    texts = {t.dxf.text for d in linear for t in d.get_geometry_block().query("MTEXT TEXT")}
+    assert any(f"{js['belt_width']:.2f}" in t for t in texts), texts
 
 
 def test_dxf_renders_with_ink(quad_belt, tmp_path):

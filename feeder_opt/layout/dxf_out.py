@@ -95,6 +95,8 @@ def _drawing(design, lay):
     import ezdxf
 
     doc = ezdxf.new("R2010", setup=True)
+    for style in doc.dimstyles:  # ezdxf's set-up styles assume metres drawn, shown in cm (DIMLFAC 100)
+        style.dxf.dimlfac = 1.0  # one drawing unit is one part unit: dimension texts show the real length
     doc.header["$INSUNITS"] = INSUNITS.get(design.part.units, 0)
     doc.header["$MEASUREMENT"] = 0 if design.part.units in ("in", "ft") else 1
     for name, colour in LAYERS.items():
