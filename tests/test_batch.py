@@ -284,8 +284,10 @@ def slow_catalogue(root: Path, n: int = 8) -> Path:
 
 
 def start(args, cwd) -> subprocess.Popen:
+    """A batch to interrupt: the numpy search loop (not the compiled kernel) keeps each part slow enough."""
+    env = {**os.environ, "FEEDER_OPT_KERNEL": "numpy"}
     return subprocess.Popen([str(SCRIPT), "batch", *map(str, args)], cwd=cwd, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            stderr=subprocess.PIPE, text=True, start_new_session=True, env=env)
 
 
 def wait_for_lines(path: Path, n: int, proc, timeout: float = 30.0) -> None:

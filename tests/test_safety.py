@@ -295,9 +295,10 @@ def _wait_for(path: Path, seconds: float = 60.0) -> None:
 
 def test_ctrl_c_during_design_exits_130(tmp_path):
     part = tmp_path / "slow.json"
-    shutil.copy(MODELS / "bracket-with-hole.json", part)  # about 7 s of search at this step
-    p = subprocess.Popen([*FEEDER_OPT, "design", str(part), "--angle-step", "0.05", "--exit", "fence"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    shutil.copy(MODELS / "bracket-with-hole.json", part)  # tens of seconds of search at this step in the numpy loop
+    env = {**os.environ, "FEEDER_OPT_KERNEL": "numpy"}  # the compiled kernel could finish before the signal
+    p = subprocess.Popen([*FEEDER_OPT, "design", str(part), "--angle-step", "0.05", "--exit", "fence", "--robust"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT, env=env)
     time.sleep(3.0)
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=60)
