@@ -101,4 +101,13 @@ def tolerance_notes(design) -> list[str]:
 
 def design_notes(design) -> list[str]:
     """Every note for ``design``: the part's own (:func:`~feeder_opt.analysis.part_notes`), then knife edges and tolerance."""
-    return part_notes(design.part) + knife_edge_notes(design) + tolerance_notes(design)
+    return part_notes(design.part) + knife_edge_notes(design) + tolerance_notes(design) + continuous_notes(design)
+
+
+def continuous_notes(design) -> list[str]:
+    """For a design of ``design --continuous``: its classes, and the grid's length where that is longer."""
+    if getattr(design, "continuous", None) is None:
+        return []
+    from .search.continuous import continuous_text
+
+    return continuous_text(design.continuous)

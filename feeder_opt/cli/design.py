@@ -22,6 +22,7 @@ from .guard import refuse_overwriting_inputs, shown
 from .layout import layout_options, write_design_layout
 from .options import AngleRange, cad_options, compose, design_options, json_option, report_option, symmetry_tol_option
 from .simulate import run_simulation, simulate_option, simulated_design, with_simulation
+from .continuous import continuous_lines, continuous_option, run_continuous, with_continuous
 
 __all__ = ["command", "robust_options", "robust_search_options", "implied_robust", "build_model",
            "build_uncertainty", "alternatives_line", "run_design", "outline_tol_option", "as_made_model"]
@@ -211,10 +212,11 @@ def run_design(part, model, *, robust=False, uncertainty=None, cap=50, min_margi
 @report_option()
 @layout_options()
 @simulate_option()
+@continuous_option()
 @report_errors
 def command(part, friction, angles, angle_step, exit_model, max_fences, time_limit, symmetry_tol, chord_tol, layer,
             element, outline_tol, robust, friction_range, com_radius, prefer, cap, min_margin, max_angle, json_out,
-            report_out, belt_width, clearance, layout_out, simulate_n):
+            report_out, belt_width, clearance, layout_out, simulate_n, continuous):
     """The shortest fence feeder for PART (docs/model.md), verified by simulation.
 
     --friction-range, --com-radius R > 0 (without --outline-tol), --min-margin
@@ -233,7 +235,12 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
     unc_com = 0.0 if outline_tol else com_radius  # with --outline-tol, --com-radius bounds the part as made
     robust = implied_robust(robust, friction_range, unc_com, min_margin, max_angle)
     unc = build_uncertainty(friction_range, unc_com, prefer, max_angle) if robust else None
-    design, rres, n, capped = run_design(p, model, robust=robust, uncertainty=unc, cap=cap, min_margin=min_margin)
+    cres = None
+    if continuous:  # the shortest over the continuum, at its max-margin angles (--exit belt)
+        design, cres = run_continuous(p, model, robust)
+        rres, n, capped = None, None, False
+    else:
+        design, rres, n, capped = run_design(p, model, robust=robust, uncertainty=unc, cap=cap, min_margin=min_margin)
     if not design.feasible:
         from ..nofeeder import with_alternatives
 
@@ -243,7 +250,8 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
         lay = write_design_layout(design, layout_out, belt_width, clearance)
     sim = run_simulation(simulated_design(design), simulate_n, filmstrip=report_out is not None)
     if json_out is not None:
-        write_json_atomic(json_out, with_simulation(design_to_json(design, robust=rres, layout=lay), sim))
+        obj = design_to_json(design, robust=rres, layout=lay)
+        write_json_atomic(json_out, with_simulation(with_continuous(obj, cres) if continuous else obj, sim))
     if report_out is not None:
         from ..report import write_report  # matplotlib, jinja2 (and WeasyPrint) only when asked for
 
@@ -265,5 +273,7 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
         exit_with(EXIT_NO_FEEDER)
     if json_out != "-":
         render_design(design, console, rres, n, capped)
+        for line in continuous_lines(cres) if cres is not None else ():
+            console.print(line)
         if sim:
             console.print(f"simulated: {sim['line']}")

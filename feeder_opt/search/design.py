@@ -77,6 +77,8 @@ class FeederDesign:
         For an uncertified design: (fence number, hull edges that may exit it uncleanly).
     alternatives : tuple
         When infeasible and asked for: what would work (:func:`feeder_opt.nofeeder.what_would_work`).
+    continuous : ContinuousResult or None
+        For a design of the continuous search (:mod:`feeder_opt.search.continuous`): its classes.
     """
 
     part: Part
@@ -98,6 +100,7 @@ class FeederDesign:
     certified: bool = True
     unclean_exits: tuple = ()
     alternatives: tuple = ()
+    continuous: object = field(default=None, repr=False)
 
     @property
     def n_fences(self) -> int | None:
