@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from feeder_opt import make_part
+from feeder_opt.design_notes import continuous_notes
 from feeder_opt.errors import InvalidArgumentError
 from feeder_opt.io.parts import read_part
 from feeder_opt.mechanics.exits import next_contact_arc
@@ -69,11 +70,18 @@ def test_bundled_parts_never_longer_than_the_grid(path, mu):
            np.random.default_rng(1))
 
 
-@settings(max_examples=25)
 @given(part=star_polygons(), mu=st.sampled_from([0.0, 0.25, 0.5]), lo=st.sampled_from([5, 20, 40]))
 def test_random_parts_never_longer_than_the_grid(part, mu, lo):
     _check(part, FeederModel(friction=mu, exit="belt", angle_min=lo, angle_max=min(lo + 40, 85)),
-           np.random.default_rng(0), steps=(1.0, 0.5))
+           np.random.default_rng(0), steps=(1.0, 0.5, 0.1))
+
+
+@pytest.mark.parametrize("path", BUNDLED, ids=lambda p: p.stem)
+@pytest.mark.parametrize(("mu", "lo"), [(0.0, 25), (0.3, 35), (0.0, 45)])
+def test_bundled_parts_against_the_hundredth_degree_grid(path, mu, lo):
+    """Step 0.01 over a 10-degree window (1001 angles, the most a grid may have)."""
+    _check(read_part(path), FeederModel(friction=mu, exit="belt", angle_min=lo, angle_max=lo + 10),
+           np.random.default_rng(3), steps=(1.0, 0.1, 0.01))
 
 
 @settings(max_examples=40)
@@ -123,6 +131,15 @@ def test_a_class_narrower_than_one_degree_is_found(tmp_path):
     assert d["n_fences"] == 4 and d["grid_n_fences"] == 5 and d["continuous"] is True
     assert any("grid needs 5 fences, not 4" in n for n in d["notes"])
     assert "grid needs 5 fences, not 4" in (tmp_path / "r.html").read_text()
+
+
+def test_a_single_angle_is_a_degenerate_class():
+    rect = make_part([[0, 0], [2, 0], [2, 1], [0, 1]])
+    r = continuous_feeder(rect, FeederModel(friction=0.0, exit="belt", angle_min=30, angle_max=30))
+    assert r.design.n_fences == 2 and r.degenerate and r.margin_deg == 0
+    assert r.intervals == ((30.0, 30.0), (30.0, 30.0))
+    assert sorted(r.design.angles) == [-30.0, 30.0]
+    assert any("degenerate" in n for n in continuous_notes(r.design))
 
 
 def test_refuses_other_exit_models():

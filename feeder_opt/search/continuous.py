@@ -162,11 +162,7 @@ class CellTransitions(Transitions):
             crit = critical_magnitudes(part, model.friction, -sigma)
             mags = _candidates(crit, model, with_points) if old.pf.n_stable else np.array([], dtype=float)
             self.sides[sigma] = Side(sigma, old.pf, sigma * mags, np.ones((len(mags), old.K), dtype=bool))
-        left, right = self.sides[1], self.sides[-1]
-        self.angles = np.concatenate([left.angles, right.angles])
-        self.sigma = np.concatenate([np.ones(len(left.angles), int), -np.ones(len(right.angles), int)])
-        self.offset = {1: 0, -1: len(left.angles)}
-        self._tables, self._masks, self._clean_bits = {}, {}, {}
+        self._number_angles()
 
 
 def _search(part: Part, model: FeederModel, with_points: bool):
@@ -243,6 +239,7 @@ def continuous_feeder(part: Part, model: FeederModel | None = None, *, compare_g
     d = design_from_fences(part, model, mids, states=len(S2.gi), expanded=S.expanded + S2.expanded)
     object.__setattr__(d, "seconds", S.seconds + S2.seconds)
     object.__setattr__(d, "fences", tuple(Fence(g, (b - a) / 2) for g, ((a, b), _) in zip(mids, classes)))
+    degenerate = degenerate or any(b <= a for (a, b), _ in classes)  # e.g. --angles 30:30: one angle only
     r = ContinuousResult(d, tuple(c[0] for c in classes), tuple(c[1] for c in classes), degenerate, grid)
     object.__setattr__(d, "continuous", r)
     return r
@@ -254,7 +251,7 @@ def continuous_text(r: ContinuousResult) -> list[str]:
                     for (lo, hi), o in zip(r.intervals, r.interval_open))
     out = [f"over continuous angles the fence magnitudes may lie in {ivs} (margin {r.margin_deg:.4f} deg)"]
     if r.degenerate:
-        out.append("only a critical angle (zero margin) gives a feeder this short: the design is degenerate")
+        out.append("a fence has a single angle (zero margin): the design is degenerate")
     model, n = r.design.model, r.design.n_fences
     narrow = min(hi - lo for lo, hi in r.intervals)
     if r.grid_n_fences is None:

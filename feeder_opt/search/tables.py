@@ -61,6 +61,10 @@ class Transitions:
             else:
                 clean = np.ones((len(ang), K), dtype=bool)
             self.sides[sigma] = Side(sigma, pf, ang, clean)
+        self._number_angles()
+
+    def _number_angles(self) -> None:
+        """Number the sides' angles globally (and empty the caches): after the sides are set."""
         left, right = self.sides[1], self.sides[-1]
         self.angles = np.concatenate([left.angles, right.angles])
         self.sigma = np.concatenate([np.ones(len(left.angles), int), -np.ones(len(right.angles), int)])
