@@ -166,3 +166,14 @@ def test_cli_continuous_refuses_band():
     res = CliRunner().invoke(main, ["design", str(MODELS / "pentagon.json"), "--continuous"])
     assert res.exit_code == 1
     assert res.output.strip().count("\n") == 0 and res.output.startswith("error: "), res.output
+
+
+def test_no_feeder_over_the_continuum_either():
+    tri = make_part([[0, 0], [4, 0], [1, 2]])  # docs/model.md section 8: belt 20..70 has none
+    r = continuous_feeder(tri, FeederModel(friction=0.0, exit="belt", angle_min=20, angle_max=70))
+    assert not isinstance(r, ContinuousResult) and not r.feasible and r.reason
+    res = CliRunner().invoke(main, ["design", str(MODELS / "triangle.json"), "--exit", "belt", "--continuous",
+                                    "--json", "-"])
+    assert res.exit_code == 3
+    d = json.loads(res.stdout)
+    assert d["feasible"] is False and d["continuous"] is True
