@@ -131,6 +131,42 @@ def test_a_box_pushed_by_a_moving_fence_settles_flush():
     assert best < 0.05  # degrees: flush against the fence
 
 
+def _feet_down_while_pushed(floor: float) -> float:
+    """Fraction of the steps with the fence touching in which every foot touches the floor.
+
+    The rectangle on a frictionless 55-degree fence, four feet at its corners, started 2.8 degrees
+    from a breakpoint (trial 5 of seed 11 in the basin test below).
+    """
+    sim = _sim(RECT, [55.0], 0.0, floor=floor)
+    feet = np.array([[17.3167, -7.3167], [-17.3167, -7.3167], [-17.3167, 7.3167], [17.3167, 7.3167]])
+    sim._reset(feet, 64.363, 53.924)
+    m, d = sim.model, sim.data
+    pushed = down = 0
+    for _ in range(3000):
+        mujoco.mj_step(m, d)
+        d.qvel[sim.belt_v] = sim.v
+        pairs = [tuple(c.geom) for c in d.contact[:d.ncon]]
+        if any(sim.prism in g for g in pairs):
+            pushed += 1
+            down += sum(sim.prism not in g for g in pairs) == len(feet)
+    assert pushed > 1000  # the fence really pushed the part
+    return down / pushed
+
+
+def test_the_feet_hop_more_the_more_floor_friction_there_is():
+    """Evidence for the next test's cause: the hop grows with the feet's sliding friction (0.1: ~74 %)."""
+    assert _feet_down_while_pushed(0.1) > _feet_down_while_pushed(0.4) + 0.2
+
+
+@pytest.mark.xfail(strict=True, reason="MuJoCo's soft convex contacts separate sliding feet from the floor "
+                                       "(normal speed about mu_floor times sliding speed): pushed over a "
+                                       "floor of friction 0.4 the feet are all down in about 40 % of the "
+                                       "steps, so the belt's friction is wrong and the part turns far slower "
+                                       "than docs/model.md section 7's bound allows (README)")
+def test_with_floor_friction_the_feet_stay_on_the_floor_while_pushed():
+    assert _feet_down_while_pushed(0.4) > 0.95
+
+
 # ----------------------------------------------------------------- one fence against the push function
 
 
@@ -145,7 +181,9 @@ def _class_probabilities(part, side, mu):
 
 
 NEVER_FLUSH = pytest.mark.xfail(strict=True, reason="observed: 27 of 100 rectangles on a frictionless fence "
-                                                    "never turn flush before its end (README)")
+                                                    "never turn flush before its end: the sliding feet hop "
+                                                    "(test_with_floor_friction_the_feet_stay_on_the_floor_"
+                                                    "while_pushed), not the layout's fence length (README)")
 
 
 @pytest.mark.parametrize("part, mu", [pytest.param(RECT, 0.0, marks=NEVER_FLUSH, id="rectangle-0.0"),
