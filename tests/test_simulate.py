@@ -207,7 +207,8 @@ def test_one_fence_rests_on_each_edge_as_often_as_its_basin_is_wide(part, mu):
 
 
 @pytest.mark.xfail(strict=True, reason="MuJoCo's contacts let the part creep along a fence inside the jam "
-                                       "cone (README, 'How the physics differs from docs/model.md')")
+                                       "cone; noslip_iterations 20 and impratio 10 do not stop it (README, "
+                                       "'How the physics differs from docs/model.md')")
 def test_a_fence_inside_the_friction_cone_jams():
     """docs/model.md section 2: |gamma| <= atan(mu) jams the part."""
     res = simulate_fences(RECT, [15.0, -70.0], "band", mu=0.5, trials=3, seed=1, support="uniform")
@@ -287,8 +288,10 @@ def test_cli_simulate_bad_input_is_one_line(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="observed: some parts slide along a fence without turning flush, and "
-                                       "curved tails leave parts a few degrees off belt-parallel (README)")
+@pytest.mark.xfail(strict=True, reason="observed: some parts slide along a fence without turning flush (the "
+                                       "sliding feet hop, see test_with_floor_friction_the_feet_stay_on_the_"
+                                       "floor_while_pushed), and curved tails leave parts 1-4 degrees off "
+                                       "belt-parallel whatever the tail's pieces, overshoot or guide (README)")
 @pytest.mark.parametrize("exit", ["band", "belt"])
 @pytest.mark.parametrize("name", ["rectangle-2x1", "square"])
 def test_bundled_designs_succeed_in_200_trials(name, exit):
