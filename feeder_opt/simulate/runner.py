@@ -121,7 +121,8 @@ def simulate_fences(part, fences, exit: str = "band", *, mu: float = 0.3, trials
     scene = build_scene(part, prediction.gammas, mu, exit)
     xml = scene_xml(scene, part.geometry.q, mu_fence=phys_mu, mu_floor=floor_friction, timestep=timestep,
                     n_feet=MAX_FEET)
-    spec = TrialSpec(xml, scene, part.geometry.q, tuple(float(e) for e in part.geometry.eta), belt_speed, MAX_FEET)
+    spec = TrialSpec(xml, scene, part.geometry.q, tuple(float(e) for e in part.geometry.eta), belt_speed, MAX_FEET,
+                     floor_friction)
     tasks = [t + (t[0] == record,) for t in trial_starts(part, scene, trials, seed, support)]
     records = tuple(_run(spec, tasks, workers))
     settings = {"fence_friction": phys_mu, "model_friction": mu, "floor_friction": floor_friction,

@@ -242,7 +242,7 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, mu_floor: float, 
  <default><geom solref="{2 * timestep:.6g} 1" solimp="0.95 0.99 {s * 0.01 * a:.6g}"/></default>
  <asset><mesh name="hull" vertex="{verts}"/></asset>
  <worldbody>
-  <geom name="floor" type="plane" size="0 0 1" contype="1" conaffinity="1" priority="1" condim="3"
+  <geom name="floor" type="plane" size="0 0 1" contype="1" conaffinity="1" priority="1" condim="1"
         friction="{mu_floor:.9g} 0 0"/>
   <body name="frame">
    <joint name="belt" type="slide" axis="0 1 0" damping="0" armature="0"/>

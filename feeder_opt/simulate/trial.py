@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry.angles import deg, wrap180, wrap360
+from .floor import FloorFriction
 from .scene import FOOT, HEIGHT, UNIT_METRES, Scene
 
 __all__ = ["TrialSpec", "TrialRecord", "Simulator", "CHUNK", "FLUSH_DEG", "JAM_SECONDS", "TILT_DEG"]
@@ -44,6 +45,7 @@ class TrialSpec:
     eta: tuple
     belt_speed: float  # part units per second
     n_feet: int
+    mu_floor: float = 0.4  # the belt's friction on the feet (applied by :mod:`.floor`)
 
 
 @dataclass(frozen=True)
@@ -109,10 +111,12 @@ class Simulator:
         self.time_limit = 10.0 + 4.0 * travel / spec.belt_speed
         self.seg_ymin = min(min(p0[1], p1[1]) for p0, p1 in self.seg_pts)
         self.eta = np.asarray(spec.eta, dtype=float)
+        self.floor = FloorFriction(mujoco, m, self.data, spec.mu_floor, self.part_q, self.part_v)
 
     def _reset(self, feet: np.ndarray, theta0: float, x0: float) -> None:
         m, d, s = self.model, self.data, self.s
         self.mj.mj_resetData(m, d)
+        self.floor.place(np.asarray(feet, dtype=float) * s)
         for i, g in enumerate(self.feet):
             used = i < len(feet)
             m.geom_pos[g, :2] = feet[i] * s if used else 0.0
@@ -175,7 +179,7 @@ class Simulator:
                                float(d.time), tuple(poses))
 
         while d.time < self.time_limit:
-            self.mj.mj_step(m, d, CHUNK)
+            self.floor.step(CHUNK)
             d.qvel[self.belt_v] = v
             pos, shift = d.qpos[pq:pq + 3], float(d.qpos[self.belt_q])
             theta, tilt = self._pose_angles()

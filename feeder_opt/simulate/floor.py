@@ -1,0 +1,83 @@
+"""The belt's friction on the part's feet: Coulomb's law per foot, applied as a force.
+
+MuJoCo's soft contacts are a convex relaxation: a foot sliding on a frictional
+floor contact gets a separating normal speed of about ``mu_floor`` times its
+sliding speed, so a pushed part hops on its feet and the belt's friction acts
+only in some steps (``tests/test_simulate.py``: all four feet down in about 40 %
+of the steps). The floor contact is therefore frictionless (``condim="1"``: it
+only carries the weight), and every foot ``i`` instead gets the Coulomb force
+
+    F_i = -mu_floor * N_i * v_i / max(|v_i|, eps),    N_i = m g / n
+
+(``v_i`` the foot's velocity over the belt; the feet share the weight equally,
+as MuJoCo shares it among the feet of a part that cannot tip). Below ``eps`` the
+force grows linearly with the speed; ``eps = 2 mu_floor g dt`` (7.8 mm/s at the
+defaults) is the least for which the explicit step of this force is stable. The
+sum and its moment about the centre of mass go to ``mjData.xfrc_applied`` before
+every step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["FloorFriction", "GRAVITY"]
+
+GRAVITY = 9.81
+
+
+class FloorFriction:
+    """Per-foot Coulomb friction of the belt on a planar part (see the module docstring).
+
+    Parameters
+    ----------
+    model, data : mujoco.MjModel, mujoco.MjData
+    mu : float
+        The belt's friction coefficient.
+    part_q, part_v : int
+        Addresses of the part's ``x`` joint in ``qpos`` / ``qvel`` (then ``y``, ``z``, yaw).
+    """
+
+    def __init__(self, mujoco, model, data, mu: float, part_q: int, part_v: int):
+        self.mj, self.model, self.data, self.mu = mujoco, model, data, float(mu)
+        self.body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "part")
+        self.floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        self.mass = float(model.body_subtreemass[self.body])
+        self.eps = max(2.0 * self.mu * GRAVITY * float(model.opt.timestep), 1e-9)
+        self.q, self.v = part_q, part_v
+        self.feet = np.zeros((0, 2))
+
+    def place(self, feet_m: np.ndarray) -> None:
+        """The feet of the next trial, body frame, metres."""
+        self.feet = np.asarray(feet_m, dtype=float)
+
+    def _on_floor(self) -> bool:
+        d = self.data
+        if d.ncon == 0:
+            return False
+        return bool((np.asarray(d.contact.geom[:d.ncon]) == self.floor).any())
+
+    def force(self) -> tuple[np.ndarray, float]:
+        """The belt's total friction force (world ``x``, ``y``) and its moment about the centre of mass."""
+        d = self.data
+        if not self._on_floor() or len(self.feet) == 0:
+            return np.zeros(2), 0.0
+        th = float(d.qpos[self.q + 3])
+        c, s = math.cos(th), math.sin(th)
+        r = self.feet @ np.array([[c, s], [-s, c]])
+        w = float(d.qvel[self.v + 3])
+        vel = d.qvel[self.v:self.v + 2] + w * np.column_stack([-r[:, 1], r[:, 0]])
+        speed = np.maximum(np.hypot(vel[:, 0], vel[:, 1]), self.eps)
+        f = -(self.mu * self.mass * GRAVITY / len(self.feet)) * vel / speed[:, None]
+        return f.sum(axis=0), float((r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0]).sum())
+
+    def step(self, n: int) -> None:
+        """``n`` MuJoCo steps, the belt's friction applied before each."""
+        m, d, b = self.model, self.data, self.body
+        for _ in range(n):
+            f, torque = self.force()
+            d.xfrc_applied[b, :2] = f
+            d.xfrc_applied[b, 5] = torque
+            self.mj.mj_step(m, d)
