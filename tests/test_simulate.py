@@ -288,12 +288,13 @@ def test_cli_simulate_bad_input_is_one_line(tmp_path):
 # ----------------------------------------------------------------- whole designs (slow)
 
 
+TAIL_OFFSET = pytest.mark.xfail(strict=True, reason="observed: curved tails leave parts 1-4 degrees off "
+                                                    "belt-parallel whatever the tail's pieces, overshoot or "
+                                                    "guide (README)")
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="observed: some parts slide along a fence without turning flush (the "
-                                       "sliding feet hop, see test_with_floor_friction_the_feet_stay_on_the_"
-                                       "floor_while_pushed), and curved tails leave parts 1-4 degrees off "
-                                       "belt-parallel whatever the tail's pieces, overshoot or guide (README)")
-@pytest.mark.parametrize("exit", ["band", "belt"])
+@pytest.mark.parametrize("exit", ["band", pytest.param("belt", marks=TAIL_OFFSET)])
 @pytest.mark.parametrize("name", ["rectangle-2x1", "square"])
 def test_bundled_designs_succeed_in_200_trials(name, exit):
     design = shortest_feeder(read_part(MODELS / f"{name}.json"), FeederModel(exit=exit))

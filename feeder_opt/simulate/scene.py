@@ -28,9 +28,10 @@ Friction: MuJoCo combines two geoms' contact parameters by priority -- the
 geom with the higher ``priority`` gives the contact its friction, ``condim``,
 ``solref`` and ``solimp``; only at equal priority are frictions combined by
 their element-wise maximum (and ``solmix`` weights solref/solimp). The floor
-and the fences get priority 1 and carry the belt's and the fences' friction;
-the part's geoms have priority 0 and friction 0, so a foot-floor contact has
-exactly the floor's value; part-fence contacts are explicit ``<pair>`` elements
+and the fences get priority 1; the floor contact is frictionless
+(``condim="1"``, it carries the weight only) and the belt's friction is applied
+per foot by :mod:`feeder_opt.simulate.floor` (MuJoCo's frictional soft contact
+made sliding feet hop); part-fence contacts are explicit ``<pair>`` elements
 with exactly ``mu`` (``tests/test_simulate.py`` reads both back from
 ``mjData.contact``). Cones
 are elliptic (``cone="elliptic"``): pyramidal cones make the friction force,
