@@ -295,7 +295,7 @@ TAIL_OFFSET = pytest.mark.xfail(strict=True, reason="observed: curved tails leav
 
 @pytest.mark.slow
 @pytest.mark.parametrize("exit", ["band", pytest.param("belt", marks=TAIL_OFFSET)])
-@pytest.mark.parametrize("name", ["rectangle-2x1", "square"])
+@pytest.mark.parametrize("name", ["rectangle-2x1", "square", "hex-nut"])
 def test_bundled_designs_succeed_in_200_trials(name, exit):
     design = shortest_feeder(read_part(MODELS / f"{name}.json"), FeederModel(exit=exit))
     res = simulate_design(design, trials=200, seed=1, workers=2)
