@@ -72,7 +72,7 @@ def test_importing_the_simulator_loads_no_mujoco_or_matplotlib():
 def _sim(part, gammas, mu, exit="band", floor=0.4):
     scene = build_scene(part, gammas, mu, exit)
     xml = scene_xml(scene, part.geometry.q, mu_fence=mu, mu_floor=floor, timestep=0.001, n_feet=16)
-    return Simulator(TrialSpec(xml, scene, part.geometry.q, tuple(part.geometry.eta), 100.0, 16))
+    return Simulator(TrialSpec(xml, scene, part.geometry.q, tuple(part.geometry.eta), 100.0, 16, floor))
 
 
 def test_contacts_get_the_model_friction_and_the_floor_its_own():
@@ -83,12 +83,12 @@ def test_contacts_get_the_model_friction_and_the_floor_its_own():
     m, d = sim.model, sim.data
     seen = set()
     for _ in range(400):
-        mujoco.mj_step(m, d, 10)
+        sim.floor.step(10)
         d.qvel[sim.belt_v] = sim.v
         for c in d.contact[:d.ncon]:
             names = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in c.geom}
             if "floor" in names:
-                assert c.friction[0] == pytest.approx(0.45) and c.friction[1] == pytest.approx(0.45)
+                assert c.dim == 1  # the floor carries the weight only; its friction is applied per foot
                 seen.add("floor")
             elif "prism" in names:
                 assert abs(c.frame[2]) < 1e-9  # horizontal normal
@@ -123,12 +123,55 @@ def test_a_box_pushed_by_a_moving_fence_settles_flush():
     m, d = sim.model, sim.data
     best = 90.0
     for _ in range(500):
-        mujoco.mj_step(m, d, 10)
+        sim.floor.step(10)
         d.qvel[sim.belt_v] = sim.v
         theta, _ = sim._pose_angles()
         if sim._touching()[1]:
             best = min(best, float(np.min(np.abs((270.0 - 50.0 - theta - sim.eta + 180.0) % 360.0 - 180.0))))
     assert best < 0.05  # degrees: flush against the fence
+
+
+def _feet_down_while_pushed(floor: float) -> float:
+    """Fraction of the steps with the fence touching in which the part is on the floor (a foot touches it).
+
+    The rectangle on a frictionless 55-degree fence, four feet at its corners, started 2.8 degrees
+    from a breakpoint (trial 5 of seed 11 in the basin test below).
+    """
+    sim = _sim(RECT, [55.0], 0.0, floor=floor)
+    feet = np.array([[17.3167, -7.3167], [-17.3167, -7.3167], [-17.3167, 7.3167], [17.3167, 7.3167]])
+    sim._reset(feet, 64.363, 53.924)
+    m, d = sim.model, sim.data
+    pushed = down = 0
+    for _ in range(3000):
+        sim.floor.step(1)
+        d.qvel[sim.belt_v] = sim.v
+        pairs = [tuple(c.geom) for c in d.contact[:d.ncon]]
+        if any(sim.prism in g for g in pairs):
+            pushed += 1
+            down += any(sim.prism not in g for g in pairs)
+    assert pushed > 1000  # the fence really pushed the part
+    return down / pushed
+
+
+@pytest.mark.parametrize("floor", [0.1, 0.4])
+def test_the_feet_stay_on_the_floor_while_pushed(floor):
+    """MuJoCo's frictional soft contacts made sliding feet hop (all down in 39 % of the steps at 0.4)."""
+    assert _feet_down_while_pushed(floor) > 0.95
+
+
+def test_the_belt_pulls_every_sliding_foot_with_coulomb_friction():
+    """Coulomb: a part sliding over the belt feels mu_floor m g against its velocity, and no moment."""
+    sim = _sim(RECT, [60.0], 0.3, floor=0.45)
+    sim._reset(np.array([[-15.0, -7.0], [15.0, -7.0], [15.0, 7.0], [-15.0, 7.0]]), 0.0, 100.0)
+    m, d = sim.model, sim.data
+    mujoco.mj_step(m, d, 200)  # settled on the floor
+    d.qvel[sim.part_v:sim.part_v + 2] = (0.03, -0.04)
+    f, torque = sim.floor.force()
+    weight = float(m.body_subtreemass[sim.floor.body]) * 9.81
+    assert np.allclose(f, -0.45 * weight * np.array([0.6, -0.8]), rtol=1e-9) and abs(torque) < 1e-12
+    d.qvel[sim.part_v:sim.part_v + 4] = (0.0, 0.0, 0.0, 2.0)  # spinning in place: a moment against the spin
+    f, torque = sim.floor.force()
+    assert np.allclose(f, 0.0, atol=1e-12) and torque < 0
 
 
 # ----------------------------------------------------------------- one fence against the push function
@@ -144,11 +187,7 @@ def _class_probabilities(part, side, mu):
     return probs
 
 
-NEVER_FLUSH = pytest.mark.xfail(strict=True, reason="observed: 27 of 100 rectangles on a frictionless fence "
-                                                    "never turn flush before its end (README)")
-
-
-@pytest.mark.parametrize("part, mu", [pytest.param(RECT, 0.0, marks=NEVER_FLUSH, id="rectangle-0.0"),
+@pytest.mark.parametrize("part, mu", [pytest.param(RECT, 0.0, id="rectangle-0.0"),
                                       pytest.param(RECT, 0.3, id="rectangle-0.3"),
                                       pytest.param(TRI, 0.0, id="triangle-0.0"),
                                       pytest.param(TRI, 0.3, id="triangle-0.3")])
@@ -169,7 +208,8 @@ def test_one_fence_rests_on_each_edge_as_often_as_its_basin_is_wide(part, mu):
 
 
 @pytest.mark.xfail(strict=True, reason="MuJoCo's contacts let the part creep along a fence inside the jam "
-                                       "cone (README, 'How the physics differs from docs/model.md')")
+                                       "cone; noslip_iterations 20 and impratio 10 do not stop it (README, "
+                                       "'How the physics differs from docs/model.md')")
 def test_a_fence_inside_the_friction_cone_jams():
     """docs/model.md section 2: |gamma| <= atan(mu) jams the part."""
     res = simulate_fences(RECT, [15.0, -70.0], "band", mu=0.5, trials=3, seed=1, support="uniform")
@@ -248,11 +288,14 @@ def test_cli_simulate_bad_input_is_one_line(tmp_path):
 # ----------------------------------------------------------------- whole designs (slow)
 
 
+TAIL_OFFSET = pytest.mark.xfail(strict=True, reason="observed: curved tails leave parts 1-4 degrees off "
+                                                    "belt-parallel whatever the tail's pieces, overshoot or "
+                                                    "guide (README)")
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="observed: some parts slide along a fence without turning flush, and "
-                                       "curved tails leave parts a few degrees off belt-parallel (README)")
-@pytest.mark.parametrize("exit", ["band", "belt"])
-@pytest.mark.parametrize("name", ["rectangle-2x1", "square"])
+@pytest.mark.parametrize("exit", ["band", pytest.param("belt", marks=TAIL_OFFSET)])
+@pytest.mark.parametrize("name", ["rectangle-2x1", "square", "hex-nut"])
 def test_bundled_designs_succeed_in_200_trials(name, exit):
     design = shortest_feeder(read_part(MODELS / f"{name}.json"), FeederModel(exit=exit))
     res = simulate_design(design, trials=200, seed=1, workers=2)

@@ -28,9 +28,10 @@ Friction: MuJoCo combines two geoms' contact parameters by priority -- the
 geom with the higher ``priority`` gives the contact its friction, ``condim``,
 ``solref`` and ``solimp``; only at equal priority are frictions combined by
 their element-wise maximum (and ``solmix`` weights solref/solimp). The floor
-and the fences get priority 1 and carry the belt's and the fences' friction;
-the part's geoms have priority 0 and friction 0, so a foot-floor contact has
-exactly the floor's value; part-fence contacts are explicit ``<pair>`` elements
+and the fences get priority 1; the floor contact is frictionless
+(``condim="1"``, it carries the weight only) and the belt's friction is applied
+per foot by :mod:`feeder_opt.simulate.floor` (MuJoCo's frictional soft contact
+made sliding feet hop); part-fence contacts are explicit ``<pair>`` elements
 with exactly ``mu`` (``tests/test_simulate.py`` reads both back from
 ``mjData.contact``). Cones
 are elliptic (``cone="elliptic"``): pyramidal cones make the friction force,
@@ -242,7 +243,7 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, mu_floor: float, 
  <default><geom solref="{2 * timestep:.6g} 1" solimp="0.95 0.99 {s * 0.01 * a:.6g}"/></default>
  <asset><mesh name="hull" vertex="{verts}"/></asset>
  <worldbody>
-  <geom name="floor" type="plane" size="0 0 1" contype="1" conaffinity="1" priority="1" condim="3"
+  <geom name="floor" type="plane" size="0 0 1" contype="1" conaffinity="1" priority="1" condim="1"
         friction="{mu_floor:.9g} 0 0"/>
   <body name="frame">
    <joint name="belt" type="slide" axis="0 1 0" damping="0" armature="0"/>
