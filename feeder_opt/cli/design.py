@@ -14,7 +14,6 @@ from ..io.design_json import design_to_json
 from ..io.jsonout import write_json_atomic
 from ..io.parts import read_part
 from ..search import FeederModel, shortest_feeder
-from ..search.design import other_exit_results
 from ..textfmt import span_text
 from . import EXIT_NO_FEEDER, exit_with, report_errors
 from ..io.safe_text import printable
@@ -25,10 +24,9 @@ from .simulate import run_simulation, simulate_option, simulated_design, with_si
 from .continuous import continuous_lines, continuous_option, run_continuous, with_continuous
 
 __all__ = ["command", "robust_options", "robust_search_options", "implied_robust", "build_model",
-           "build_uncertainty", "alternatives_line", "run_design", "outline_tol_option", "as_made_model"]
+           "build_uncertainty", "run_design", "outline_tol_option", "as_made_model"]
 
 EXIT_NAMES = {"band": "straight-fence", "belt": "curved-tail", "fence": "idealised"}
-EXIT_PHRASES = {"band": "with straight fences", "belt": "with curved tails", "fence": "idealised"}
 
 
 class FrictionRange(AngleRange):
@@ -118,13 +116,6 @@ def build_uncertainty(friction_range, com_radius, prefer, max_angle=None):
     from ..robust import Uncertainty
 
     return Uncertainty(friction_range=friction_range, com_radius=com_radius, preference=prefer, max_angle=max_angle)
-
-
-def alternatives_line(part, model: FeederModel) -> str:
-    """``no straight-fence feeder within 12 fences; with curved tails: 4 fences; idealised: 4``."""
-    bits = [f"no {EXIT_NAMES[model.exit]} feeder within {model.max_fences} fences"]
-    bits += [f"{EXIT_PHRASES[ex]}: {got}" for ex, got in other_exit_results(part, model)]
-    return "; ".join(bits)
 
 
 def _fence_table(design, robust) -> Table:
