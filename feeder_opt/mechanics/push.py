@@ -212,24 +212,31 @@ def push_function(part: Part, side: int, mu: float) -> PushFunction:
     mu : float
         Fence friction, ``mu >= 0``.
     """
-    from ..validate import number, part_arg, side_arg
-
-    part, side, mu = part_arg(part), side_arg(side), number(mu, "friction")
+    part, side, mu = _checked(part, side, mu)
     if part.outline_tol > 0:
         from .tolerance import tolerant_push_function
 
         return tolerant_push_function(part, side, mu)
-    return nominal_push_function(part, side, mu)
+    return _nominal(part, side, mu)
 
 
 def nominal_push_function(part: Part, side: int, mu: float) -> PushFunction:
     """The push function of ``part`` exactly as drawn (docs/model.md section 2), whatever its outline tolerance."""
+    return _nominal(*_checked(part, side, mu))
+
+
+def _checked(part, side, mu):
+    """The arguments of a push function, checked once at the API's edge."""
     from ..errors import InvalidArgumentError
     from ..validate import number, part_arg, side_arg
 
     part, side, mu = part_arg(part), side_arg(side), number(mu, "friction")
     if not (mu >= 0 and math.isfinite(mu)):
         raise InvalidArgumentError(f"friction must be a finite number >= 0, got {mu!r}")
+    return part, side, mu
+
+
+def _nominal(part: Part, side: int, mu: float) -> PushFunction:
     g = part.geometry
     m, s = g.m, g.symmetry
     k = m // s
