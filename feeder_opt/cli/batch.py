@@ -18,7 +18,7 @@ from ..mechanics.exits import EXIT_MODELS
 from . import EXIT_INTERRUPTED, EXIT_INVALID, EXIT_OK, exit_with, report_errors
 from ..io.safe_text import printable
 from .guard import refuse_overwriting_inputs
-from .design import as_made_model, build_model, build_uncertainty, implied_robust, outline_tol_option, robust_options
+from .design import as_made_model, build_model, outline_tol_option, robust_options, robust_request
 from .options import (angle_step_option, angles_option, cad_options, compose, friction_option, max_fences_option,
                       suffix_callback, symmetry_tol_option)
 
@@ -144,9 +144,7 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
     model = build_model(friction, angles, angle_step, "band" if exit_model == "all" else exit_model,
                         max_fences, time_limit)
     model = as_made_model(model, outline_tol, com_radius)
-    unc_com = 0.0 if outline_tol else com_radius  # with --outline-tol, --com-radius bounds the part as made
-    robust = implied_robust(robust, friction_range, unc_com)
-    unc = build_uncertainty(friction_range, unc_com, prefer) if robust else None
+    robust, unc = robust_request(robust, friction_range, com_radius, prefer, outline_tol)
     files = find_part_files(paths)
     if not files:
         suffixes = ", ".join(SUPPORTED_SUFFIXES)

@@ -24,7 +24,7 @@ from .simulate import run_simulation, simulate_option, simulated_design, with_si
 from .continuous import continuous_lines, continuous_option, run_continuous, with_continuous
 
 __all__ = ["command", "robust_options", "robust_search_options", "implied_robust", "build_model",
-           "build_uncertainty", "run_design", "outline_tol_option", "as_made_model"]
+           "build_uncertainty", "robust_request", "run_design", "outline_tol_option", "as_made_model"]
 
 EXIT_NAMES = {"band": "straight-fence", "belt": "curved-tail", "fence": "idealised"}
 
@@ -110,6 +110,17 @@ def as_made_model(model: FeederModel, outline_tol: float, com_radius: float) -> 
     ctx = click.get_current_context()
     given = ctx.get_parameter_source("com_radius") is not click.core.ParameterSource.DEFAULT
     return model.replace(outline_tol=outline_tol, outline_com_radius=com_radius if given else None)
+
+
+def robust_request(robust, friction_range, com_radius, prefer, outline_tol, min_margin=None, max_angle=None):
+    """``(robust, uncertainty or None)`` from the options: which imply --robust, and what they ask for.
+
+    With --outline-tol, --com-radius bounds the centre of mass of the part as
+    made (:func:`as_made_model`), not the robust uncertainty.
+    """
+    unc_com = 0.0 if outline_tol else com_radius
+    robust = implied_robust(robust, friction_range, unc_com, min_margin, max_angle)
+    return robust, build_uncertainty(friction_range, unc_com, prefer, max_angle) if robust else None
 
 
 def build_uncertainty(friction_range, com_radius, prefer, max_angle=None):
@@ -223,9 +234,7 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
     p = read_part(part, symmetry_tol=symmetry_tol, chord_tol=chord_tol, layer=layer, element=element)
     model = as_made_model(build_model(friction, angles, angle_step, exit_model, max_fences, time_limit),
                           outline_tol, com_radius)
-    unc_com = 0.0 if outline_tol else com_radius  # with --outline-tol, --com-radius bounds the part as made
-    robust = implied_robust(robust, friction_range, unc_com, min_margin, max_angle)
-    unc = build_uncertainty(friction_range, unc_com, prefer, max_angle) if robust else None
+    robust, unc = robust_request(robust, friction_range, com_radius, prefer, outline_tol, min_margin, max_angle)
     cres = None
     if continuous:  # the shortest over the continuum, at its max-margin angles (--exit belt)
         design, cres = run_continuous(p, model, robust)
