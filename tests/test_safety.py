@@ -293,13 +293,25 @@ def _wait_for(path: Path, seconds: float = 60.0) -> None:
         time.sleep(0.05)
 
 
+def _wait_for_cpu(pid: int, seconds: float, timeout: float = 120.0) -> None:
+    """Wait until process ``pid`` has used ``seconds`` of CPU time (user + system)."""
+    tick = os.sysconf("SC_CLK_TCK")
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        if (int(fields[11]) + int(fields[12])) / tick >= seconds:
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"process {pid} never used {seconds} s of CPU")
+
+
 def test_ctrl_c_during_design_exits_130(tmp_path):
     part = tmp_path / "slow.json"
     shutil.copy(MODELS / "bracket-with-hole.json", part)  # tens of seconds of search at this step in the numpy loop
     env = {**os.environ, "FEEDER_OPT_KERNEL": "numpy"}  # the compiled kernel could finish before the signal
     p = subprocess.Popen([*FEEDER_OPT, "design", str(part), "--angle-step", "0.05", "--exit", "fence", "--robust"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT, env=env)
-    time.sleep(3.0)
+    _wait_for_cpu(p.pid, 2.0)  # past start-up (about 0.5 s of CPU) and into the search, however loaded the machine
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=60)
     assert p.returncode == 130, err
