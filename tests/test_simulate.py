@@ -75,46 +75,48 @@ def _sim(part, gammas, mu, exit="band", floor=0.4):
     return Simulator(TrialSpec(xml, scene, part.geometry.q, tuple(part.geometry.eta), 100.0, 16, floor))
 
 
-def test_contacts_get_the_model_friction_and_the_floor_its_own():
-    """MuJoCo combines geom frictions by priority/max; explicit pairs give part-fence exactly mu."""
+def test_fence_contacts_get_the_model_friction_and_the_scenes_stiffness_and_nothing_else_touches():
+    """MuJoCo combines geom frictions by priority/max; explicit pairs give part-fence exactly mu.
+
+    A pair takes neither the geoms' friction nor their solref/solimp, so the scene gives it its own
+    (MuJoCo's defaults are ten times softer). In the planar model nothing else touches the part:
+    no gravity, feet that do not collide; the belt's friction is applied per foot.
+    """
     sim = _sim(RECT, [60.0], 0.3, floor=0.45)
     feet = np.array([[-15.0, -7.0], [15.0, -7.0], [0.0, 8.0]])
     sim._reset(feet, 10.0, 30.0)
     m, d = sim.model, sim.data
-    seen = set()
+    assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC and not np.any(m.opt.gravity)
+    assert m.opt.tolerance == pytest.approx(1e-12)
+    geom_solref = m.geom_solref[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "seg0")]
+    fence_contacts = 0
     for _ in range(400):
         sim.floor.step(10)
         d.qvel[sim.belt_v] = sim.v
         for c in d.contact[:d.ncon]:
             names = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) for g in c.geom}
-            if "floor" in names:
-                assert c.dim == 1  # the floor carries the weight only; its friction is applied per foot
-                seen.add("floor")
-            elif "prism" in names:
-                assert abs(c.frame[2]) < 1e-9  # horizontal normal
-                assert c.friction[0] == pytest.approx(0.3) and c.friction[1] == pytest.approx(0.3)
-                assert c.dim == 3
-                seen.add("fence")
-        if seen == {"floor", "fence"}:
-            break
-    assert seen == {"floor", "fence"}
-    assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+            assert "prism" in names  # never a foot on a floor
+            assert abs(c.frame[2]) < 1e-9  # horizontal normal
+            assert c.friction[0] == pytest.approx(0.3) and c.friction[1] == pytest.approx(0.3)
+            assert c.dim == 3 and tuple(c.solref) == pytest.approx(tuple(geom_solref)) and c.solref[0] == 0.002
+            fence_contacts += 1
+        assert d.qpos[sim.part_q + 2] == 0.0  # the part stays at its height
+    assert fence_contacts > 100
 
 
 def test_the_feet_share_the_weight_equally_so_the_centre_of_pressure_is_under_the_com():
+    """Equal loads on feet whose mean is the centre of mass: sliding without spin feels no moment."""
     sim = _sim(TRI, [60.0], 0.3)
-    feet = support_feet(TRI.geometry.q, "random", np.random.default_rng(5))
-    assert np.allclose(feet.mean(axis=0), 0.0, atol=1e-9)
-    sim._reset(feet, 0.0, 30.0)
-    mujoco.mj_step(sim.model, sim.data, 300)
-    f6, loads = np.zeros(6), []
-    for i in range(sim.data.ncon):
-        mujoco.mj_contactForce(sim.model, sim.data, i, f6)
-        loads.append(f6[0])
-    loads = np.array(loads)
-    assert len(loads) == len(feet) and np.allclose(loads / loads.sum(), 1.0 / len(feet), atol=1e-3)
-    cop = (loads[:, None] * feet).sum(axis=0) / loads.sum()
-    assert np.hypot(*cop) < 1e-6 * TRI.geometry.radius
+    weight = float(sim.model.body_subtreemass[sim.floor.body]) * 9.81
+    for family in SUPPORT_FAMILIES:
+        feet = support_feet(TRI.geometry.q, family, np.random.default_rng(5))
+        assert np.allclose(feet.mean(axis=0), 0.0, atol=1e-9)
+        sim._reset(feet, 37.0, 30.0)
+        for vx, vy in [(0.03, -0.04), (-0.1, 0.0), (0.0, 0.2)]:
+            sim.data.qvel[sim.part_v:sim.part_v + 4] = (vx, vy, 0.0, 0.0)
+            f, torque = sim.floor.force()
+            assert np.hypot(*f) == pytest.approx(0.4 * weight, rel=1e-12)
+            assert abs(torque) < 1e-9 * weight * TRI.geometry.radius * 1e-3
 
 
 def test_a_box_pushed_by_a_moving_fence_settles_flush():
@@ -185,32 +187,31 @@ def test_a_curved_tail_leaves_the_square_within_a_degree_of_belt_parallel():
         assert -0.5 <= short <= 1.5, short
 
 
-def _feet_down_while_pushed(floor: float) -> float:
-    """Fraction of the steps with the fence touching in which the part is on the floor (a foot touches it).
+@pytest.mark.parametrize("floor", [0.1, 0.4])
+def test_a_pushed_part_stays_on_the_belt_and_feels_its_friction_in_every_step(floor):
+    """MuJoCo's frictional soft floor made sliding feet hop (all down in 39 % of the steps at 0.4).
 
-    The rectangle on a frictionless 55-degree fence, four feet at its corners, started 2.8 degrees
-    from a breakpoint (trial 5 of seed 11 in the basin test below).
+    The planar model has no MuJoCo floor: the part keeps its height and the belt's Coulomb force acts
+    in every step. The rectangle on a frictionless 55-degree fence, four feet at its corners, started
+    2.8 degrees from a breakpoint (trial 5 of seed 11 in the basin test below).
     """
     sim = _sim(RECT, [55.0], 0.0, floor=floor)
     feet = np.array([[17.3167, -7.3167], [-17.3167, -7.3167], [-17.3167, 7.3167], [17.3167, 7.3167]])
     sim._reset(feet, 64.363, 53.924)
     d = sim.data
-    pushed = down = 0
+    weight = float(sim.model.body_subtreemass[sim.floor.body]) * 9.81
+    pushed = full = 0
     for _ in range(3000):
         sim.floor.step(1)
         d.qvel[sim.belt_v] = sim.v
-        pairs = [tuple(c.geom) for c in d.contact[:d.ncon]]
-        if any(sim.prism in g for g in pairs):
+        if any(sim.prism in tuple(c.geom) for c in d.contact[:d.ncon]):
             pushed += 1
-            down += any(sim.prism not in g for g in pairs)
-    assert pushed > 1000  # the fence really pushed the part
-    return down / pushed
-
-
-@pytest.mark.parametrize("floor", [0.1, 0.4])
-def test_the_feet_stay_on_the_floor_while_pushed(floor):
-    """MuJoCo's frictional soft contacts made sliding feet hop (all down in 39 % of the steps at 0.4)."""
-    assert _feet_down_while_pushed(floor) > 0.95
+            speed = float(np.hypot(*d.qvel[sim.part_v:sim.part_v + 2]))
+            f = float(np.hypot(*sim.floor.force()[0]))
+            full += speed > sim.floor.eps and f > 0.99 * floor * weight  # sliding over the belt: mu m g
+            assert f > 0.0 or speed == 0.0  # never switched off (it was, whenever the feet hopped)
+        assert d.qpos[sim.part_q + 2] == 0.0 and d.qvel[sim.part_v + 2] == 0.0
+    assert pushed > 1000 and full > 500  # the fence really pushed the part over the belt
 
 
 def test_the_belt_pulls_every_sliding_foot_with_coulomb_friction():
@@ -261,10 +262,6 @@ def test_one_fence_rests_on_each_edge_as_often_as_its_basin_is_wide(part, mu):
     assert stat.pvalue > 1e-3, (got, probs)
 
 
-@pytest.mark.xfail(strict=True, reason="the part bounces on the fence (touching it in 47-90 % of the checks, "
-                                       "rebounds of 2-10 mm/s), so static friction never holds it: it slides "
-                                       "along the fence at 3-11 mm/s and leaves it; noslip, impratio, solref, "
-                                       "condim, a smaller step do not stop it (README, 'Jams')")
 def test_a_fence_inside_the_friction_cone_jams():
     """docs/model.md section 2: |gamma| <= atan(mu) jams the part."""
     res = simulate_fences(RECT, [15.0, -70.0], "band", mu=0.5, trials=3, seed=1, support="uniform")

@@ -10,7 +10,9 @@ only carries the weight), and every foot ``i`` instead gets the Coulomb force
     F_i = -mu_floor * N_i * v_i / max(|v_i|, eps),    N_i = m g / n
 
 (``v_i`` the foot's velocity over the belt; the feet share the weight equally,
-as MuJoCo shares it among the feet of a part that cannot tip). Below ``eps`` the
+as MuJoCo shared it among the feet of a part that cannot tip). In the planar
+model (:mod:`.scene`: no gravity in MuJoCo, the feet do not collide) the part
+is on the belt always; with a free joint, while a foot touches MuJoCo's floor. Below ``eps`` the
 force grows linearly with the speed; ``eps = 2 mu_floor g dt`` (7.8 mm/s at the
 defaults) is the least for which the explicit step of this force is stable. The
 sum and its moment about the centre of mass go to ``mjData.xfrc_applied`` before
@@ -62,7 +64,9 @@ class FloorFriction:
     def __init__(self, mujoco, model, data, mu: float, part_q: int, part_v: int, compiled: bool | None = None):
         self.mj, self.model, self.data, self.mu = mujoco, model, data, float(mu)
         self.body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "part")
-        self.floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        # no gravity in MuJoCo: the planar model, whose part never leaves the belt (-1: on the floor always)
+        self.grounded = not np.any(model.opt.gravity)
+        self.floor = -1 if self.grounded else mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
         self.mass = float(model.body_subtreemass[self.body])
         self.eps = max(2.0 * self.mu * GRAVITY * float(model.opt.timestep), MIN_EPS)
         self.q, self.v = part_q, part_v
@@ -94,6 +98,8 @@ class FloorFriction:
 
     def _on_floor(self) -> bool:
         d = self.data
+        if self.grounded:
+            return True
         if d.ncon == 0:
             return False
         return bool((np.asarray(d.contact.geom[:d.ncon]) == self.floor).any())

@@ -61,8 +61,9 @@ static double pairwise(const double *a, int n)  /* numpy's pairwise_sum below it
     return res;
 }
 
-static int on_floor(const mjData *d, int floor)
+static int on_floor(const mjData *d, int floor)  /* floor < 0: the planar model, always on the belt */
 {
+    if (floor < 0) return 1;
     for (int i = 0; i < d->ncon; i++)
         if (d->contact[i].geom[0] == floor || d->contact[i].geom[1] == floor) return 1;
     return 0;

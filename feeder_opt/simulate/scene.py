@@ -18,24 +18,31 @@ guide of 4 part radii at that angle; README, "Curved tails", says why not
 parallel). Each piece of the layout's tail polyline becomes one wall piece; no
 position is computed here.
 
-The part is its convex hull extruded to a thin prism (height 0.15 a) standing
-on spherical feet (radius 0.05 a) -- see :mod:`feeder_opt.simulate.feet`.
-Collision bits keep the feet on the floor; the prism touches only the fences
-and walls, through explicit pairs; so the floor carries the part only through
-its feet.
+The part is its convex hull extruded to a thin prism (height 0.15 a) on
+slide joints in ``x``, ``y``, ``z`` and a yaw hinge (the planar model; a free
+joint is the alternative, see :func:`scene_xml`). In the planar model MuJoCo
+carries no weight: gravity is off, nothing acts on ``z`` and the part stays at
+its height, and the belt's friction is applied per support foot by
+:mod:`feeder_opt.simulate.feet` and :mod:`feeder_opt.simulate.floor` (the feet
+are load points, not colliding geoms). The prism touches only the fences and
+walls, through explicit pairs. (A MuJoCo floor under spherical feet made the
+part hop on every push and so let go of a jamming fence: README, "Jams".)
 
 Friction: MuJoCo combines two geoms' contact parameters by priority -- the
 geom with the higher ``priority`` gives the contact its friction, ``condim``,
 ``solref`` and ``solimp``; only at equal priority are frictions combined by
-their element-wise maximum (and ``solmix`` weights solref/solimp). The floor
-and the fences get priority 1; the floor contact is frictionless
-(``condim="1"``, it carries the weight only) and the belt's friction is applied
-per foot by :mod:`feeder_opt.simulate.floor` (MuJoCo's frictional soft contact
-made sliding feet hop); part-fence contacts are explicit ``<pair>`` elements
-with exactly ``mu`` (``tests/test_simulate.py`` reads both back from
-``mjData.contact``). Cones
-are elliptic (``cone="elliptic"``): pyramidal cones make the friction force,
-and so pushing, depend on the direction of sliding.
+their element-wise maximum (and ``solmix`` weights solref/solimp).
+Part-fence contacts are therefore explicit ``<pair>`` elements with exactly
+``mu`` and the scene's ``solref``/``solimp`` (a pair takes neither from its
+geoms: left alone it has MuJoCo's defaults, ten times softer);
+``tests/test_simulate.py`` reads them back from ``mjData.contact``. Cones are
+elliptic (``cone="elliptic"``): pyramidal cones make the friction force, and so
+pushing, depend on the direction of sliding.
+
+Solver: the constraint solver runs to a tolerance of :data:`SOLVER_TOLERANCE`
+(MuJoCo's default, 1e-8, ends the warm-started Newton iterations early enough
+that a part pressed flat on a fence rocks from end to end and slides off a
+fence that must hold it; README, "Jams").
 """
 
 from __future__ import annotations
@@ -57,6 +64,7 @@ FOOT = 0.05  # foot radius, in part radii
 THICK = 0.08  # fence thickness, in part radii
 FRAME_MASS_RATIO = 1e8
 Z_DAMPING = 10.0  # vertical damping of the part, in part masses per timestep
+SOLVER_TOLERANCE = 1e-12  # MuJoCo's default 1e-8 stops too early for a part held by friction (module docstring)
 
 
 @dataclass(frozen=True)
@@ -170,19 +178,20 @@ def _box(name: str, p0, p1, side: int, th: float, height: float, s: float) -> st
             f'euler="0 0 {ang:.9g}" contype="0" conaffinity="0"/>')
 
 
-def _pairs(names, mu: float) -> str:
+def _pairs(names, mu: float, solref: str, solimp: str) -> str:
     """Explicit part-fence contact pairs with friction ``mu`` (isotropic, elliptic cone).
 
     Pairs bypass MuJoCo's combination of geom frictions (priority, else the
     element-wise maximum) so a part-fence contact has exactly the model's ``mu``.
-    They do not take the geoms' ``solref``/``solimp`` either: a pair has MuJoCo's
-    defaults (20 ms, 1 mm), softer than the floor's (README, "Jams").
+    They do not take the geoms' ``solref``/``solimp`` either, so they are given
+    the scene's here (left alone, a pair has MuJoCo's defaults, 20 ms and 1 mm:
+    ten times softer, and a jammed part crept along the fence at 3-11 mm/s).
     (An anisotropic cone with no vertical friction cannot be had reliably: MuJoCo
     builds the contact frame from the normal alone, and its first tangent is
     vertical only when ``|n_y| >= 0.5``, i.e. for fences flatter than 60 degrees.)
     """
-    return "\n".join(f'<pair geom1="prism" geom2="{n}" condim="3" friction="{mu:.9g} {mu:.9g} 0 0 0"/>'
-                     for n in names)
+    return "\n".join(f'<pair geom1="prism" geom2="{n}" condim="3" friction="{mu:.9g} {mu:.9g} 0 0 0" '
+                     f'solref="{solref}" solimp="{solimp}"/>' for n in names)
 
 
 def _prism_inertia(q: np.ndarray, h: float, density: float):
@@ -229,8 +238,10 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, mu_floor: float, 
     density : float, optional
         Part density in kg per cubic metre.
     planar : bool, optional
-        True gives the part slide joints in x, y, z and a yaw hinge (no tilt);
-        False a free joint.
+        True gives the part slide joints in x, y, z and a yaw hinge (no tilt), no
+        gravity in MuJoCo and feet that do not collide (the belt's friction on them
+        is applied by :mod:`feeder_opt.simulate.floor`); False a free joint, gravity
+        and feet standing on MuJoCo's floor.
 
     Returns
     -------
@@ -248,13 +259,18 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, mu_floor: float, 
     y0, y1 = scene.bottom - 2 * a, scene.top + 2 * a
     geoms.append(_box("wall_left", (0.0, y1), (0.0, y0), 1, th, wall_h, s))
     geoms.append(_box("wall_right", (scene.width, y0), (scene.width, y1), 1, th, wall_h, s))
+    foot_type = 0 if planar else 1  # planar: the feet are load points of the belt's friction, not colliding geoms
     feet = "\n".join(f'<geom name="foot{i}" type="sphere" size="{s * rf:.6g}" pos="0 0 {-s * (h / 2 + rf):.6g}" '
-                     f'contype="1" conaffinity="0" mass="0" friction="0 0 0" condim="3"/>' for i in range(n_feet))
+                     f'contype="{foot_type}" conaffinity="0" mass="0" friction="0 0 0" condim="3"/>'
+                     for i in range(n_feet))
+    solref, solimp = f"{2 * timestep:.6g} 1", f"0.95 0.99 {s * 0.01 * a:.6g}"
+    gravity = "0 0 0" if planar else "0 0 -9.81"
     full = " ".join(f"{v:.9g}" for v in inertia)
     return f"""<mujoco model="feeder">
  <compiler angle="degree"/>
- <option timestep="{timestep:.6g}" cone="elliptic" integrator="implicitfast" gravity="0 0 -9.81"/>
- <default><geom solref="{2 * timestep:.6g} 1" solimp="0.95 0.99 {s * 0.01 * a:.6g}"/></default>
+ <option timestep="{timestep:.6g}" cone="elliptic" integrator="implicitfast" gravity="{gravity}"
+         tolerance="{SOLVER_TOLERANCE:.3g}"/>
+ <default><geom solref="{solref}" solimp="{solimp}"/></default>
  <asset><mesh name="hull" vertex="{verts}"/></asset>
  <worldbody>
   <geom name="floor" type="plane" size="0 0 1" contype="1" conaffinity="1" priority="1" condim="1"
@@ -272,6 +288,6 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, mu_floor: float, 
   </body>
  </worldbody>
  <contact>
-{_pairs(names, mu_fence)}
+{_pairs(names, mu_fence, solref, solimp)}
  </contact>
 </mujoco>"""

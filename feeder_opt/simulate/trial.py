@@ -146,7 +146,7 @@ class Simulator:
             m.geom_contype[g] = 1 if used else 0
         half = math.radians(theta0) / 2
         pq = self.part_q
-        z0 = 1e-3 * self.a + (0.0 if self.planar else self.z_rest)  # a slide joint's z is relative to the body
+        z0 = 0.0 if self.planar else 1e-3 * self.a + self.z_rest  # planar: at rest height (z relative to the body)
         d.qpos[pq:pq + 3] = (x0 * s, self.spec.scene.drop_y * s, z0)
         if self.planar:
             d.qpos[pq + 3] = math.radians(theta0)
