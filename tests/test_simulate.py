@@ -22,6 +22,7 @@ from feeder_opt.search import FeederModel, shortest_feeder
 from feeder_opt.simulate import OUTCOMES, simulate_design, simulate_fences, simulation_json, wilson_interval
 from feeder_opt.simulate.feet import SUPPORT_FAMILIES, com_margin, support_feet
 from feeder_opt.simulate.predict import predict
+from feeder_opt.simulate.runner import trial_starts
 from feeder_opt.simulate.scene import build_scene, scene_xml
 from feeder_opt.simulate.trial import Simulator, TrialSpec
 
@@ -170,6 +171,59 @@ def test_the_scene_builds_the_layouts_tail_point_for_point():
         pieces = [s for s in scene.segments if s.fence == fg.index - 1]
         assert [(s.p0, s.p1) for s in pieces] == [(fg.wall_end, fg.free_end), *zip(fg.tail, fg.tail[1:])]
         assert [s.tail for s in pieces] == [False] + [True] * (len(fg.tail) - 1)
+
+
+QUAD = read_part(MODELS / "quadrilateral.json")
+QUAD_BELT = [70.0, -70.0, 21.0, -70.0]
+
+
+def test_a_fence_with_its_tail_is_one_convex_mesh_whose_front_is_the_layouts_polyline():
+    scene = build_scene(QUAD, QUAD_BELT, 0.3, "belt")
+    sim = _sim(QUAD, QUAD_BELT, 0.3, exit="belt")
+    m = sim.model
+    assert all(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"seg{i}") == -1 for i in range(len(scene.segments)))
+    mujoco.mj_forward(m, sim.data)
+    top = 2.5 * (0.15 + 2 * 0.05) * scene.radius  # the walls' height (scene.py)
+    for f in range(len(QUAD_BELT)):
+        mesh = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_MESH, f"fence{f}")
+        geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"fence{f}")
+        local = m.mesh_vert[m.mesh_vertadr[mesh]:m.mesh_vertadr[mesh] + m.mesh_vertnum[mesh]].astype(float)
+        world = sim.data.geom_xpos[geom] + local @ sim.data.geom_xmat[geom].reshape(3, 3).T  # MuJoCo recentres meshes
+        pieces = [s for s in scene.segments if s.fence == f]
+        for x, y in [pieces[0].p0] + [s.p1 for s in pieces]:  # every point of the polyline, at the foot and the top
+            for z in (0.0, top):
+                assert np.min(np.abs(world - np.array([x, y, z]) * 1e-3).max(axis=1)) < 1e-6
+
+
+def test_a_part_slides_from_a_shallow_fence_onto_its_tail_without_catching_on_a_kink():
+    """Trials 13 and 36 of seed 1 stopped at the first kink of fence 3's tail when it was boxes.
+
+    The tail's first box exposed the corner of its end face, and the contact took that face's
+    normal, pointing back along the wall. Outside the friction cone (21 > atan 0.3 = 16.7 degrees)
+    the part must slide on; on the straight part the fence is booked as straight, on the tail not.
+    """
+    sim = _sim(QUAD, QUAD_BELT, 0.3, exit="belt")
+    starts = trial_starts(QUAD, sim.spec.scene, 40, 1, "mixed")
+    for i in (13, 36):
+        assert sim.run(*starts[i]).outcome == "settled"
+    _, feet, theta0, x0, _ = starts[13]
+    sim._reset(feet, theta0, x0)
+    fence = next(s for s in sim.spec.scene.segments if s.fence == 2 and not s.tail)
+    t = np.subtract(fence.p1, fence.p0) / math.dist(fence.p0, fence.p1)
+    on_straight = on_tail = 0
+    while sim.data.time < 60.0 and not (on_straight and on_tail > 20):
+        sim.floor.step(10)
+        sim.data.qvel[sim.belt_v] = sim.v
+        touched, straight, _ = sim._touching()
+        if 2 in touched:
+            d = sim.data
+            pos = [c.pos[:2] / 1e-3 - (0.0, d.qpos[sim.belt_q] / 1e-3) for c in d.contact[:d.ncon]]
+            along = [float(np.dot(p - fence.p0, t)) for p in pos]
+            is_straight = min(along) <= math.dist(fence.p0, fence.p1)
+            assert (2 in straight) == is_straight
+            on_straight += is_straight
+            on_tail += not is_straight
+    assert on_straight > 0 and on_tail > 20
 
 
 def test_a_curved_tail_leaves_the_square_within_a_degree_of_belt_parallel():

@@ -103,8 +103,11 @@ int floor_steps(const mjModel *m, mjData *d, int n, int body, int floor, int q, 
 }
 
 /* Simulator._touching: bit f of out[0] when fence f touches the prism, of out[1] when one of its
-   straight pieces does; returns whether any frame geom (fence or wall, seg_of >= -1) touches it. */
-int touching(const mjData *d, int prism, const int *seg_of, const int *straight, long long *out)
+   straight pieces does; returns whether any frame geom (fence or wall, seg_of >= -1) touches it.
+   straight[g]: 1 a straight piece, 0 a tail piece, 2 a fence with its tail, straight where the
+   contact lies along line[5 g ..] = (x0, y0, tx, ty, length) within length (frame moved by shift). */
+int touching(const mjData *d, int prism, const int *seg_of, const int *straight, const double *line,
+             double shift, long long *out)
 {
     int any = 0;
     out[0] = out[1] = 0;
@@ -116,7 +119,12 @@ int touching(const mjData *d, int prism, const int *seg_of, const int *straight,
         if (f >= -1) any = 1;
         if (f >= 0) {
             out[0] |= 1LL << f;
-            if (straight[other]) out[1] |= 1LL << f;
+            int on = straight[other] == 1;
+            if (straight[other] == 2) {
+                const double *l = line + 5 * other, *p = d->contact[i].pos;
+                on = (p[0] - l[0]) * l[2] + (p[1] - shift - l[1]) * l[3] <= l[4];
+            }
+            if (on) out[1] |= 1LL << f;
         }
     }
     return any;
@@ -142,14 +150,14 @@ static int flush_edge(double gamma, double theta, const double *eta, int neta, d
     return best < flush ? j : -1;
 }
 
-/* ip: body floor q v nfeet prism nfence neta belt_v chunk; dp: k eps belt_speed time_limit xlo xhi zlo
+/* ip: body floor q v nfeet prism nfence neta belt_v chunk belt_q; dp: k eps belt_speed time_limit xlo xhi zlo
    touch_s jam_speed rest_speed rest_spin flush_deg.  st: last_touch, last_fence, plain chunks (out).
    Steps chunk after chunk; a chunk whose outcome Python's loop would take as "continue" is booked here
    (edges, last touch); any other chunk is left to Python (returns 1, the chunk stepped, nothing booked).
    Returns 0 at the time limit, 2 after max_chunks. */
 int chunks(const mjModel *m, mjData *d, const int *ip, const double *dp, const int *seg_of,
-           const int *straight, const double *gamma, const double *eta, const double *feet,
-           long long *edges, double *st, int max_chunks)
+           const int *straight, const double *line, const double *gamma, const double *eta,
+           const double *feet, long long *edges, double *st, int max_chunks)
 {
     int q = ip[2], v = ip[3], prism = ip[5], nfence = ip[6], neta = ip[7], belt_v = ip[8], chunk = ip[9];
     double vb = dp[2];
@@ -161,7 +169,7 @@ int chunks(const mjModel *m, mjData *d, const int *ip, const double *dp, const i
         d->qvel[belt_v] = vb;
         double x = d->qpos[q], z = d->qpos[q + 2];
         if (!(dp[4] < x && x < dp[5]) || z < dp[6]) return 1;
-        int any = touching(d, prism, seg_of, straight, masks);
+        int any = touching(d, prism, seg_of, straight, line, d->qpos[ip[10]], masks);
         double theta = wrap360(d->qpos[q + 3] * (180.0 / 3.14159265358979323846));
         for (int i = 0; i < nfence; i++) {
             tmp[i] = edges[i];
@@ -230,9 +238,9 @@ def _library():
                 ptr, i32 = ctypes.c_void_p, ctypes.c_int
                 lib.floor_steps.restype = lib.touching.restype = i32
                 lib.floor_steps.argtypes = [ptr, ptr] + [i32] * 6 + [ptr, ctypes.c_double, ctypes.c_double]
-                lib.touching.argtypes = [ptr, i32, ptr, ptr, ptr]
+                lib.touching.argtypes = [ptr, i32, ptr, ptr, ptr, ctypes.c_double, ptr]
                 lib.chunks.restype = i32
-                lib.chunks.argtypes = [ptr] * 11 + [i32]
+                lib.chunks.argtypes = [ptr] * 12 + [i32]
                 _lib = lib
     return _lib or None
 
@@ -245,7 +253,8 @@ def compiled(name: str):
     name : {"floor_steps", "touching", "chunks"}
         ``floor_steps(model_ptr, data_ptr, n, body, floor_geom, q, v, n_feet, feet_ptr, k, eps)``
         with ``k = mu m g / n_feet``; ``touching(data_ptr, prism_geom, seg_of_ptr, straight_ptr,
-        out_ptr)`` (``int32`` arrays per geom, ``int64[2]`` out); ``chunks`` as its comment says.
+        line_ptr, shift, out_ptr)`` (``int32`` arrays and ``float64[5]`` rows per geom, the frame's
+        shift, ``int64[2]`` out); ``chunks`` as its comment says.
 
     Returns
     -------

@@ -161,10 +161,11 @@ def build_scene(part, gammas, mu: float, exit: str) -> Scene:
 
 
 def _box(name: str, p0, p1, side: int, th: float, height: float, s: float) -> str:
-    """A wall piece whose face on the part's side is exactly the segment ``p0 -> p1``.
+    """A straight wall whose face on the part's side is exactly the segment ``p0 -> p1``.
 
-    Boxes end at their segment's ends: consecutive pieces then meet on that face
-    without a step (a box lengthened past a kink left a tooth that caught parts).
+    Used for fences without a tail and the side walls; a fence with a tail is one
+    convex mesh (:func:`_fence_mesh`), since boxes that meet at a kink expose the
+    corner of an end face there.
     """
     p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
     d = p1 - p0
@@ -176,6 +177,34 @@ def _box(name: str, p0, p1, side: int, th: float, height: float, s: float) -> st
     return (f'<geom name="{name}" type="box" size="{s * length / 2:.6g} {s * th / 2:.6g} '
             f'{s * height / 2:.6g}" pos="{s * centre[0]:.6g} {s * centre[1]:.6g} {s * height / 2:.6g}" '
             f'euler="0 0 {ang:.9g}" contype="0" conaffinity="0"/>')
+
+
+def _behind(p0, p1, side: int, th: float) -> tuple:
+    """``p0`` and ``p1`` moved ``th`` to the side of the segment away from the part."""
+    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
+    t = (p1 - p0) / float(np.hypot(*(p1 - p0)))
+    back = -side * np.array([-t[1], t[0]]) * th
+    return p0 + back, p1 + back
+
+
+def _fence_mesh(f: int, pieces, th: float, height: float, s: float) -> tuple[str, str]:
+    """One fence with its tail as one convex prism: ``(mesh asset, geom)``.
+
+    Its face on the part's side is exactly the pieces' polyline (the straight fence,
+    then the tail), which turns one way only, away from the part, so the polyline
+    and the same points moved ``th`` behind it span a convex hull whose front is
+    that polyline (MuJoCo collides a mesh as its convex hull). Boxes, one per
+    piece, met at each kink with the corner of an end face on the part's side, and
+    MuJoCo's contact there could take that end face's normal, pointing back along
+    the wall: a part sliding onto the tail stopped at the first kink as if jammed
+    (the quadrilateral's 21-degree fence, 2 of 40 trials; README, "Jams").
+    """
+    front = [tuple(pieces[0].p0)] + [tuple(g.p1) for g in pieces]
+    back = [q for g in pieces for q in _behind(g.p0, g.p1, g.side, th)]
+    pts = [np.asarray(p, float) for p in front] + back
+    verts = " ".join(f"{s * x:.9g} {s * y:.9g} {s * z:.9g}" for z in (0.0, height) for x, y in pts)
+    return (f'<mesh name="fence{f}" vertex="{verts}"/>',
+            f'<geom name="fence{f}" type="mesh" mesh="fence{f}" contype="0" conaffinity="0"/>')
 
 
 def _pairs(names, mu: float, solref: str, solimp: str) -> str:
@@ -254,8 +283,19 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, mu_floor: float, 
     wall_h = 2.5 * (h + 2 * rf)
     verts = " ".join(f"{s * x:.9g} {s * y:.9g} {s * z:.9g}" for z in (-h / 2, h / 2) for x, y in q)
     m, inertia = _prism_inertia(np.asarray(q, float) * s, h * s, density)
-    geoms = [_box(f"seg{i}", g.p0, g.p1, g.side, th, wall_h, s) for i, g in enumerate(scene.segments)]
-    names = [f"seg{i}" for i in range(len(scene.segments))] + ["wall_left", "wall_right"]
+    geoms, names, meshes = [], [], []
+    for f in sorted({g.fence for g in scene.segments}):
+        pieces = [(i, g) for i, g in enumerate(scene.segments) if g.fence == f]
+        if len(pieces) == 1:  # a straight fence: a box
+            i, g = pieces[0]
+            geoms.append(_box(f"seg{i}", g.p0, g.p1, g.side, th, wall_h, s))
+            names.append(f"seg{i}")
+        else:  # with its tail: one convex mesh
+            mesh, geom = _fence_mesh(f, [g for _, g in pieces], th, wall_h, s)
+            meshes.append(mesh)
+            geoms.append(geom)
+            names.append(f"fence{f}")
+    names += ["wall_left", "wall_right"]
     y0, y1 = scene.bottom - 2 * a, scene.top + 2 * a
     geoms.append(_box("wall_left", (0.0, y1), (0.0, y0), 1, th, wall_h, s))
     geoms.append(_box("wall_right", (scene.width, y0), (scene.width, y1), 1, th, wall_h, s))
@@ -271,7 +311,7 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, mu_floor: float, 
  <option timestep="{timestep:.6g}" cone="elliptic" integrator="implicitfast" gravity="{gravity}"
          tolerance="{SOLVER_TOLERANCE:.3g}"/>
  <default><geom solref="{solref}" solimp="{solimp}"/></default>
- <asset><mesh name="hull" vertex="{verts}"/></asset>
+ <asset><mesh name="hull" vertex="{verts}"/>{"".join(meshes)}</asset>
  <worldbody>
   <geom name="floor" type="plane" size="0 0 1" contype="1" conaffinity="1" priority="1" condim="1"
         friction="{mu_floor:.9g} 0 0"/>

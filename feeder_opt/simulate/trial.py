@@ -100,10 +100,17 @@ class Simulator:
         self.feet = [geom(f"foot{i}") for i in range(spec.n_feet)]
         segs = spec.scene.segments
         self.seg_of = np.full(m.ngeom, -2, dtype=int)  # fence index of a geom; -1 walls; -2 not the frame
-        self.straight = np.zeros(m.ngeom, dtype=bool)
+        self.straight = np.zeros(m.ngeom, dtype=int)  # 1 straight, 0 tail, 2 fence with tail: by position
+        self.line = np.zeros((m.ngeom, 5))  # for 2: the straight part's start, direction, length (metres)
         for i, g in enumerate(segs):
-            self.seg_of[geom(f"seg{i}")] = g.fence
-            self.straight[geom(f"seg{i}")] = not g.tail
+            box = geom(f"seg{i}")  # a fence without a tail is a box; with its tail, one mesh (scene.py)
+            mesh = geom(f"fence{g.fence}")
+            if box >= 0:
+                self.seg_of[box], self.straight[box] = g.fence, int(not g.tail)
+            elif mesh >= 0 and not g.tail:
+                t = np.subtract(g.p1, g.p0) / math.dist(g.p0, g.p1)
+                self.seg_of[mesh], self.straight[mesh] = g.fence, 2
+                self.line[mesh] = (g.p0[0] * s, g.p0[1] * s, t[0], t[1], math.dist(g.p0, g.p1) * s + tol.tie_m)
         self.seg_of[geom("wall_left")] = self.seg_of[geom("wall_right")] = -1
         self.seg_pts = [(np.array(g.p0) * s, np.array(g.p1) * s) for g in segs]
         self.belt_q, self.belt_v = int(m.jnt_qposadr[joint("belt")]), int(m.jnt_dofadr[joint("belt")])
@@ -168,14 +175,22 @@ class Simulator:
             return set(), set(), False
         if self._touch is not None:
             any_frame = self._touch(d._address, self.prism, self._seg_of32.ctypes.data, self._straight32.ctypes.data,
-                                    self._masks.ctypes.data)
+                                    self.line.ctypes.data, float(d.qpos[self.belt_q]), self._masks.ctypes.data)
             return set(_bit_list(int(self._masks[0]))), set(_bit_list(int(self._masks[1]))), bool(any_frame)
         g = np.asarray(d.contact.geom[:d.ncon])
         other = np.where(g[:, 0] == self.prism, g[:, 1], np.where(g[:, 1] == self.prism, g[:, 0], -1))
         other = other[other >= 0]
         fences = self.seg_of[other]
         touched = {int(f) for f in fences if f >= 0}
-        straight = {int(f) for f, o in zip(fences, other) if f >= 0 and self.straight[o]}
+        on = self.straight[other] == 1
+        by_pos = self.straight[other] == 2
+        if by_pos.any():  # a fence with its tail: on its straight part where the contact lies within its length
+            keep = (g[:, 0] == self.prism) | (g[:, 1] == self.prism)
+            p = np.asarray(d.contact.pos[:d.ncon])[keep]
+            ln = self.line[other]
+            u = (p[:, 0] - ln[:, 0]) * ln[:, 2] + (p[:, 1] - float(d.qpos[self.belt_q]) - ln[:, 1]) * ln[:, 3]
+            on = on | (by_pos & (u <= ln[:, 4]))
+        straight = {int(f) for f, o in zip(fences, on) if f >= 0 and o}
         return touched, straight, bool((fences >= -1).any())
 
     def _flush_edge(self, gamma: float, theta: float):
@@ -214,11 +229,11 @@ class Simulator:
         if record or not self.planar or self._chunks is None or not self.floor._args:
             return None
         body, floor, q, v, n_feet, feet, k, eps = self.floor._args
-        ints = np.array([body, floor, q, v, n_feet, self.prism, len(self._gammas), len(self.eta), self.belt_v, CHUNK],
-                        dtype=np.int32)
+        ints = np.array([body, floor, q, v, n_feet, self.prism, len(self._gammas), len(self.eta), self.belt_v, CHUNK,
+                         self.belt_q], dtype=np.int32)
         reals = np.array([k, eps, self.v, self.time_limit, -self.a, self.width + self.a, -self.a, TOUCH_SECONDS,
                           0.02 * self.v, REST_SPEED * self.v, REST_SPIN, FLUSH_DEG])
-        arrays = (ints, reals, self._seg_of32, self._straight32, self._gammas, self.eta)
+        arrays = (ints, reals, self._seg_of32, self._straight32, self.line, self._gammas, self.eta)
         return arrays, [x.ctypes.data for x in arrays] + [feet]
 
     def _plain_chunks(self, fast, edges: list, last_touch: float, last_fence):
