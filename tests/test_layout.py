@@ -285,3 +285,39 @@ def test_report_layout_is_the_same_computation():
 
 def test_layout_package_is_light():
     assert modules_loaded_by("feeder_opt.layout", {"ezdxf", "matplotlib", "svgelements", "click"}) == []
+
+
+# ----------------------------------------------------------------- room to pass under the fence above
+
+
+def _clearances(gammas, exit: str, part_name: str = "trapezoid.json"):
+    """Per fence after the first: the least distance of the fence above (tail included) off its face, in radii."""
+    from feeder_opt.simulate.scene import build_scene  # the scene reads the layout's points, no MuJoCo
+
+    part = read_part(MODELS / part_name)
+    scene = build_scene(part, gammas, 0.3, exit)
+    out = []
+    for f in range(1, len(gammas)):
+        new = next(s for s in scene.segments if s.fence == f and not s.tail)
+        t = np.subtract(new.p1, new.p0) / math.dist(new.p0, new.p1)
+        n = new.side * np.array([-t[1], t[0]])  # toward the part
+        above = [p for s in scene.segments if s.fence == f - 1 for p in (s.p0, s.p1)]
+        out.append(min(float(np.dot(np.subtract(p, new.p0), n)) for p in above) / scene.radius)
+    return out, scene
+
+
+def test_a_shallow_fence_leaves_the_part_room_under_the_free_end_above_it():
+    """Trapezoid, -68 then +20: the free end of fence 2 stood 1.79 radii off fence 3, less than the
+    part's diameter, and 14 of 40 simulated parts were pinned between the two (README, simulation)."""
+    got, scene = _clearances([70.0, -68.0, 20.0], "band")
+    assert min(got) == pytest.approx(2.5, abs=1e-9)  # the free gap: diameter and clearance, exactly
+    steep, _ = _clearances([70.0, -70.0], "band")
+    assert steep[0] > 2.5  # a steep fence keeps the old spacing, one radius under the end above
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(20.0, 70.0), min_size=2, max_size=5), st.sampled_from(["band", "belt"]))
+def test_every_fence_stands_a_free_gap_off_the_next_ones_face(angles, exit):
+    gammas = [a if i % 2 == 0 else -a for i, a in enumerate(angles)]
+    got, _ = _clearances(gammas, exit)
+    assert min(got) >= 2.5 - 1e-9

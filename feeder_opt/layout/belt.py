@@ -8,7 +8,10 @@ which the part passes onto the next fence: the part's diameter ``2a`` (``a``
 the radius of the part about its centre of mass) plus the clearance ``C``
 (default ``a / 2``, so the gap is :data:`GAP` radii). The part lands on the
 next fence within one gap of that fence's wall (the first fence: parts are fed
-in beside its wall, e.g. by a guide rail).
+in beside its wall, e.g. by a guide rail). Each fence meets its wall one radius
+below the end of the fence above it, or lower where the fence is so shallow
+that the end above would stand less than a free gap off its face (the part
+slides along it under that end).
 
 Along a fence the part needs the push of :func:`~feeder_opt.mechanics.fence_length`
 (docs/model.md section 7, for starts at least :data:`MARGIN_DEG` from a breakpoint):
@@ -229,6 +232,25 @@ def _fence(i: int, gamma: float, y0: float, width: float, a: float, fl, gap: flo
                          tail_radius=tail_radius(gamma, a) if tails else None, free_gap=gap)
 
 
+def _below(prev: FenceGeometry, gamma: float, width: float, a: float, gap: float) -> float:
+    """Where the fence after ``prev`` meets its wall (its ``y``).
+
+    One radius below ``prev``'s end, and lower still if that leaves less than the
+    free gap between ``prev`` and the new fence's face. A part sliding along the
+    new fence passes under ``prev``'s free end (and tail), so every point of
+    ``prev`` must stand at least ``gap`` (the part's diameter plus the clearance)
+    off the new fence's face, measured along its normal. A steep fence has that
+    with the radius to spare; a shallow one does not (20 degrees after -68: 1.79
+    radii), and the part was pinned between the two fences (README, simulation).
+    """
+    g = rad(gamma)
+    n = (math.sin(g), math.cos(g))  # the new fence's normal, upstream
+    xw = 0.0 if gamma > 0 else width
+    points = [prev.wall_end, prev.free_end, *prev.tail]
+    clear = min(p[1] + (p[0] - xw) * n[0] / n[1] - gap / n[1] for p in points)
+    return min(prev.end[1] - a, clear)
+
+
 def placed_outline(points, com, theta_deg: float, centre) -> np.ndarray:
     """Body-frame ``points`` (file frame, centre of mass ``com``) turned to ``theta`` and moved to ``centre``.
 
@@ -335,11 +357,12 @@ def belt_layout(design, *, margin_deg: float = MARGIN_DEG, width: float | None =
     least = _check_fit(design, bounds, a, gap, tails, width)
     need = max((slide_length(fl) * math.cos(rad(abs(f.angle))) for f, fl in zip(design.fences, bounds)), default=0.0)
     w = width if width is not None else max(MIN_WIDTH * a, 2 * GAP * a + need + a, least)
-    fences, y0 = [], 0.0
+    fences: list[FenceGeometry] = []
+    y0 = 0.0
     for i, (f, fl) in enumerate(zip(design.fences, bounds)):
-        fg = _fence(i + 1, f.angle, y0, w, a, fl, gap, tails)
-        fences.append(fg)
-        y0 = fg.end[1] - a  # the next fence starts just below this one's end
+        if fences:
+            y0 = _below(fences[-1], f.angle, w, a, gap)
+        fences.append(_fence(i + 1, f.angle, y0, w, a, fl, gap, tails))
     for i in range(len(fences) - 1):  # down the belt from a fence's end to the next fence under it
         nxt, end = fences[i + 1], fences[i].end
         drop = end[1] - (nxt.wall_end[1] - abs(end[0] - nxt.wall_end[0]) * math.tan(rad(abs(nxt.gamma))))
