@@ -38,6 +38,7 @@ JAM_SECONDS = 1.5
 TOUCH_SECONDS = 0.25  # a fence touched this recently still holds the part (contacts flicker)
 TILT_DEG = 25.0
 REST_SPEED = 0.01  # fraction of the belt speed
+JAM_SPEED = 0.02  # fraction of the belt speed: slower along a touched fence for JAM_SECONDS is a jam
 REST_SPIN = 0.05  # rad/s
 
 
@@ -83,6 +84,17 @@ def _seg_dist(p, a, b) -> float:
     return float(np.hypot(*(p - (a + t * d))))
 
 
+def _slide_factor(gamma: float, mu: float) -> float:
+    """How fast, at least, a part slides along a fence of angle ``gamma``, in belt speeds.
+
+    Quasi-static, flush and translating: ``sin|gamma| - mu cos|gamma|`` (the belt drags
+    the part along its velocity over the belt, the fence holds it at the edge of its
+    friction cone); never below :data:`JAM_SPEED`, under which a part counts as jammed.
+    """
+    g = math.radians(abs(gamma))
+    return max(math.sin(g) - mu * math.cos(g), JAM_SPEED)
+
+
 class Simulator:
     """A compiled scene, reused for every trial of a worker."""
 
@@ -119,8 +131,8 @@ class Simulator:
         a = spec.scene.radius
         self.a, self.v, self.width = a * s, spec.belt_speed * s, spec.scene.width * s
         self.z_rest = s * (HEIGHT * a / 2 + 2 * FOOT * a)
-        travel = sum(math.dist(g.p0, g.p1) / max(math.sin(math.radians(abs(spec.scene.gammas[g.fence]))), 0.2)
-                     for g in segs if not g.tail)
+        mu = float(m.pair_friction[0, 0]) if m.npair else 0.0
+        travel = sum(math.dist(g.p0, g.p1) / _slide_factor(spec.scene.gammas[g.fence], mu) for g in segs if not g.tail)
         self.time_limit = 10.0 + 4.0 * travel / spec.belt_speed
         self.seg_ymin = min(min(p0[1], p1[1]) for p0, p1 in self.seg_pts)
         self.eta = np.asarray(spec.eta, dtype=float)
@@ -232,7 +244,7 @@ class Simulator:
         ints = np.array([body, floor, q, v, n_feet, self.prism, len(self._gammas), len(self.eta), self.belt_v, CHUNK,
                          self.belt_q], dtype=np.int32)
         reals = np.array([k, eps, self.v, self.time_limit, -self.a, self.width + self.a, -self.a, TOUCH_SECONDS,
-                          0.02 * self.v, REST_SPEED * self.v, REST_SPIN, FLUSH_DEG])
+                          JAM_SPEED * self.v, REST_SPEED * self.v, REST_SPIN, FLUSH_DEG])
         arrays = (ints, reals, self._seg_of32, self._straight32, self.line, self._gammas, self.eta)
         return arrays, [x.ctypes.data for x in arrays] + [feet]
 
@@ -311,7 +323,7 @@ class Simulator:
             vel, spin = d.qvel[pv:pv + 3], float(d.qvel[pv + (3 if self.planar else 5)])
             if touched:
                 last_touch, last_fence = d.time, max(touched)
-            if d.time - last_touch < TOUCH_SECONDS and math.hypot(vel[0], vel[1] - v) < 0.02 * v:
+            if d.time - last_touch < TOUCH_SECONDS and math.hypot(vel[0], vel[1] - v) < JAM_SPEED * v:
                 jam_since = d.time if jam_since is None else jam_since  # contact may flicker: keep counting
                 if d.time - jam_since > JAM_SECONDS:
                     return done("jammed", fence=last_fence)
