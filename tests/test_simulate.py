@@ -333,6 +333,19 @@ def test_a_sequence_that_is_no_feeder_ends_on_the_predicted_edges_not_only_one()
     assert res.counts["success"] >= 20
 
 
+def test_the_belt_speed_is_in_mm_per_second_whatever_the_parts_units(tmp_path):
+    """The plate drawn in inches is the same plate: the same trial, to rounding (it was 25.4x faster)."""
+    inch = tmp_path / "rect-in.json"
+    inch.write_text(json.dumps({"name": "rect-in", "units": "in",
+                                "vertices": [[0, 0], [40 / 25.4, 0], [40 / 25.4, 20 / 25.4], [0, 20 / 25.4]]}))
+    a = simulate_fences(RECT, [60.0], "band", trials=2, seed=9, belt_speed=50.0)
+    b = simulate_fences(read_part(inch), [60.0], "band", trials=2, seed=9, belt_speed=50.0)
+    for ra, rb in zip(a.records, b.records):
+        assert ra.outcome == rb.outcome == "settled" and ra.edges == rb.edges
+        assert ra.seconds == pytest.approx(rb.seconds, abs=0.05) and ra.final_theta == pytest.approx(rb.final_theta, abs=0.05)
+    assert a.settings["belt_speed"] == b.settings["belt_speed"] == 50.0
+
+
 def test_same_seed_same_numbers_with_any_number_of_workers():
     a = simulate_fences(RECT, [60.0], "band", trials=4, seed=9, workers=1)
     b = simulate_fences(RECT, [60.0], "band", trials=4, seed=9, workers=2)

@@ -85,7 +85,7 @@ def simulation_options(f):
         click.option("--floor-friction", type=float, default=0.4, show_default=True, metavar="MU",
                      callback=_nonneg("floor friction"), help="Part-belt friction."),
         click.option("--belt-speed", type=float, default=100.0, show_default=True, metavar="MM_PER_S",
-                     callback=_positive("belt speed"), help="Belt speed in the part's units per second."),
+                     callback=_positive("belt speed"), help="Belt speed in mm/s, whatever the part's units."),
     ]
     for o in reversed(opts):
         f = o(f)
