@@ -10,6 +10,7 @@ Also writes example design reports (HTML and PDF) to reports/examples/.
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -46,6 +47,7 @@ def rows():
 
 
 def main() -> int:
+    os.chdir(ROOT)  # relative paths in what is written, so that no checkout's location is in it
     lines = [
         "# Catalogue: the bundled parts under every exit model",
         "",
@@ -74,7 +76,7 @@ def examples() -> None:
     folder = ROOT / "reports" / "examples"
     folder.mkdir(exist_ok=True)
     for name, exit, robust, files in EXAMPLES:
-        part = read_part(ROOT / "models" / f"{name}.json")
+        part = read_part(Path("models") / f"{name}.json")  # from the root: the report names models/NAME.json
         model = FeederModel(exit=exit)
         if robust:
             best, _, _ = most_robust_feeder(part, model, bounded_uncertainty(model))
