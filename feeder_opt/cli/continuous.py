@@ -63,24 +63,26 @@ def with_continuous(obj: dict, r) -> dict:
     Parameters
     ----------
     obj : dict
-        The design JSON; its ``fences`` objects gain ``interval_deg`` and ``interval_open`` in place.
+        The design JSON (not changed).
     r : ContinuousResult or None
         The continuous result.
 
     Returns
     -------
     dict
-        A new top-level dict with the fields of :func:`~feeder_opt.search.continuous.continuous_json`.
+        A new dict: ``obj`` with the fields of :func:`~feeder_opt.search.continuous.continuous_json`
+        and, per fence, ``interval_deg`` and ``interval_open``.
     """
     if r is None:
         return obj | {"continuous": True}
     from ..search.continuous import continuous_json
 
+    fences = []
     for fence, (lo, hi), ends in zip(obj["fences"], r.intervals, r.interval_open):
         sign = 1.0 if fence["angle_deg"] > 0 else -1.0
-        fence["interval_deg"] = sorted([sign * float(lo), sign * float(hi)])
-        fence["interval_open"] = [bool(e) for e in (ends if sign > 0 else ends[::-1])]
-    return obj | continuous_json(r)
+        fences.append(fence | {"interval_deg": sorted([sign * float(lo), sign * float(hi)]),
+                               "interval_open": [bool(e) for e in (ends if sign > 0 else ends[::-1])]})
+    return obj | {"fences": fences} | continuous_json(r)
 
 
 def continuous_lines(r) -> list[str]:

@@ -230,18 +230,16 @@ def with_simulation(doc: dict, sim) -> dict:
     Parameters
     ----------
     doc : dict
-        The design JSON, changed in place.
+        The design JSON (not changed).
     sim : dict or None
         What :func:`run_simulation` returned.
 
     Returns
     -------
     dict
-        ``doc`` itself.
+        ``doc`` with ``"simulation"`` (a new dict), or ``doc`` itself when no trials ran.
     """
-    if sim:
-        doc["simulation"] = sim["json"]
-    return doc
+    return doc | {"simulation": sim["json"]} if sim else doc
 
 
 def saved_simulation(design_json: str, design, n):
