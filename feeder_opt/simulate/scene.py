@@ -15,8 +15,10 @@ section 7), sides, belt width and, under ``exit="belt"``, every fence's curved
 tail (:mod:`feeder_opt.layout.tail`, the one tail geometry: an arc of
 :data:`TAIL_SEGMENTS` chords to 1 degree short of belt-parallel, then a straight
 guide of 4 part radii at that angle; README, "Curved tails", says why not
-parallel). Each piece of the layout's tail polyline becomes one wall piece; no
-position is computed here.
+parallel). A fence without a tail is a box; a fence with its tail is one convex
+mesh whose face on the part's side is the layout's polyline, straight part and
+tail (:func:`_fence_mesh` says why not a box per piece); no position is
+computed here.
 
 The part is its convex hull extruded to a thin prism (height 0.15 a) on
 slide joints in ``x``, ``y``, ``z`` and a yaw hinge (the planar model; a free
