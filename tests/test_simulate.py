@@ -72,7 +72,7 @@ def test_importing_the_simulator_loads_no_mujoco_or_matplotlib():
 
 def _sim(part, gammas, mu, exit="band", floor=0.4):
     scene = build_scene(part, gammas, mu, exit)
-    xml = scene_xml(scene, part.geometry.q, mu_fence=mu, mu_floor=floor, timestep=0.001, n_feet=16)
+    xml = scene_xml(scene, part.geometry.q, mu_fence=mu, timestep=0.001, n_feet=16)
     return Simulator(TrialSpec(xml, scene, part.geometry.q, tuple(part.geometry.eta), 100.0, 16, floor))
 
 
@@ -128,7 +128,7 @@ def test_a_box_pushed_by_a_moving_fence_settles_flush():
     for _ in range(500):
         sim.floor.step(10)
         d.qvel[sim.belt_v] = sim.v
-        theta, _ = sim._pose_angles()
+        theta = sim._theta()
         if sim._touching()[1]:
             best = min(best, float(np.min(np.abs((270.0 - 50.0 - theta - sim.eta + 180.0) % 360.0 - 180.0))))
     assert best < 0.05  # degrees: flush against the fence
@@ -266,6 +266,30 @@ def test_a_pushed_part_stays_on_the_belt_and_feels_its_friction_in_every_step(fl
             assert f > 0.0 or speed == 0.0  # never switched off (it was, whenever the feet hopped)
         assert d.qpos[sim.part_q + 2] == 0.0 and d.qvel[sim.part_v + 2] == 0.0
     assert pushed > 1000 and full > 500  # the fence really pushed the part over the belt
+
+
+def test_with_gravity_and_a_floor_the_belt_pulls_only_while_the_part_touches_it():
+    """FloorFriction's other use: a model with gravity and a geom named floor (it carries the weight)."""
+    from feeder_opt.simulate.floor import FloorFriction
+
+    xml = """<mujoco><option timestep="0.001" gravity="0 0 -9.81"/><worldbody>
+      <geom name="floor" type="plane" size="0 0 1" condim="1"/>
+      <body name="part" pos="0 0 0.011"><joint name="part" type="slide" axis="1 0 0"/>
+        <joint type="slide" axis="0 1 0"/><joint type="slide" axis="0 0 1"/><joint type="hinge" axis="0 0 1"/>
+        <geom type="sphere" size="0.01" mass="0.01"/></body></worldbody></mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    floor = FloorFriction(mujoco, m, d, 0.5, 0, 0, compiled=False)
+    floor.place(np.zeros((1, 2)))
+    assert not floor.grounded
+    d.qvel[0] = 0.1
+    mujoco.mj_step(m, d, 50)  # fallen onto the floor
+    d.qvel[0] = 0.1
+    f, _ = floor.force()
+    assert f[0] == pytest.approx(-0.5 * 0.01 * 9.81, rel=1e-9)
+    d.qpos[2] = 0.05  # lifted off it
+    mujoco.mj_forward(m, d)
+    assert np.all(floor.force()[0] == 0.0)
 
 
 def test_the_belt_pulls_every_sliding_foot_with_coulomb_friction():

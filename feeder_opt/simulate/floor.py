@@ -4,18 +4,18 @@ MuJoCo's soft contacts are a convex relaxation: a foot sliding on a frictional
 floor contact gets a separating normal speed of about ``mu_floor`` times its
 sliding speed, so a pushed part hopped on its feet and the belt's friction
 acted only in some steps (all four feet down in about 40 % of the steps). So
-MuJoCo does not carry the belt's friction: in the planar model (the default,
-:mod:`.scene`) there is no MuJoCo floor at all, and with a free joint the
-floor contact is frictionless (``condim="1"``: it only carries the weight).
-Every foot ``i`` instead gets the Coulomb force
+MuJoCo does not carry the belt's friction: the scenes of :mod:`.scene` have no
+MuJoCo floor and no gravity at all, so the force below acts in every step (given
+a model with gravity and a geom named ``floor`` that carries the weight only, it
+acts while the part touches that floor). Every foot ``i`` instead gets the
+Coulomb force
 
     F_i = -mu_floor * N_i * v_i / max(|v_i|, eps),    N_i = m g / n
 
 (``v_i`` the foot's velocity over the belt; the feet share the weight equally,
-as MuJoCo shared it among the feet of a part that cannot tip). The force acts
-in every step in the planar model, and with a free joint while a foot touches
-MuJoCo's floor. Below ``eps`` the force grows linearly with the speed; ``eps = 2 mu_floor g dt`` (7.8 mm/s at the
-defaults) is the least for which the explicit step of this force is stable. The
+as MuJoCo shared it among the feet of a part that cannot tip). Below ``eps``
+the force grows linearly with the speed; ``eps = 2 mu_floor g dt`` (7.8 mm/s at
+the defaults) is the least for which the explicit step of this force is stable. The
 sum and its moment about the centre of mass go to ``mjData.xfrc_applied`` before
 every step.
 

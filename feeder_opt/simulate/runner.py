@@ -156,7 +156,7 @@ def simulate_fences(part, fences, exit: str = "band", *, mu: float = 0.3, trials
         raise SimulationError(str(e)) from None
     t0 = time.perf_counter()
     scene = build_scene(part, prediction.gammas, mu, exit)
-    xml = scene_xml(scene, part.geometry.q, mu_fence=phys_mu, mu_floor=floor_friction, timestep=timestep,
+    xml = scene_xml(scene, part.geometry.q, mu_fence=phys_mu, timestep=timestep,
                     n_feet=MAX_FEET)
     speed = belt_speed * 1e-3 / UNIT_METRES.get(part.units, 1e-3)  # mm/s to part units per second
     spec = TrialSpec(xml, scene, part.geometry.q, tuple(float(e) for e in part.geometry.eta), speed, MAX_FEET,

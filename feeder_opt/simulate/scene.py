@@ -21,9 +21,8 @@ tail (:func:`_fence_mesh` says why not a box per piece); no position is
 computed here.
 
 The part is its convex hull extruded to a thin prism (height 0.15 a) on
-slide joints in ``x``, ``y``, ``z`` and a yaw hinge (the planar model; a free
-joint is the alternative, see :func:`scene_xml`). In the planar model MuJoCo
-carries no weight: gravity is off, nothing acts on ``z`` and the part stays at
+slide joints in ``x``, ``y``, ``z`` and a yaw hinge: it cannot tip
+(docs/model.md is planar). MuJoCo carries no weight: gravity is off, nothing acts on ``z`` and the part stays at
 its height, and the belt's friction is applied per support foot by
 :mod:`feeder_opt.simulate.feet` and :mod:`feeder_opt.simulate.floor` (the feet
 are load points, not colliding geoms). The prism touches only the fences and
@@ -239,20 +238,20 @@ def _prism_inertia(q: np.ndarray, h: float, density: float):
     return m, (k * ixx + m * h * h / 12, k * iyy + m * h * h / 12, k * (ixx + iyy), -k * ixy, 0.0, 0.0)
 
 
-def _part_joints(planar: bool, z_damping: float) -> str:
-    if not planar:
-        return '<freejoint name="part"/>'
+def _part_joints(z_damping: float) -> str:
+    """Slide joints in ``x``, ``y``, ``z`` and a yaw hinge: the planar part (``z`` held, nothing acts on it)."""
     return ('<joint name="part" type="slide" axis="1 0 0"/><joint name="part_y" type="slide" axis="0 1 0"/>'
             f'<joint name="part_z" type="slide" axis="0 0 1" damping="{z_damping:.6g}"/>'
             '<joint name="part_yaw" type="hinge" axis="0 0 1"/>')
 
 
-def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, mu_floor: float, timestep: float,
-              n_feet: int, density: float = 1200.0, planar: bool = True) -> str:
+def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, timestep: float,
+              n_feet: int, density: float = 1200.0) -> str:
     """MJCF text of ``scene`` with the part of hull ``q`` (body frame, part units) and ``n_feet`` feet.
 
-    The feet are placed later, per trial (``model.geom_pos``); unused feet are parked at the
-    origin with their collisions off.
+    The feet are placed later, per trial (``model.geom_pos``; unused feet are parked at the
+    origin). They never collide: there is no floor in MuJoCo and no gravity (module docstring);
+    they are where the belt's friction acts.
 
     Parameters
     ----------
@@ -260,19 +259,14 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, mu_floor: float, 
         The scene from :func:`build_scene`.
     q : numpy.ndarray
         The part's hull vertices, shape ``(m, 2)``, body frame with the centre of mass at the origin.
-    mu_fence, mu_floor : float
-        Coulomb friction of the fences and of the belt.
+    mu_fence : float
+        Coulomb friction of the fences (the belt's is applied by :mod:`.floor`).
     timestep : float
         MuJoCo time step in seconds.
     n_feet : int
         Number of foot geoms to allocate.
     density : float, optional
         Part density in kg per cubic metre.
-    planar : bool, optional
-        True gives the part slide joints in x, y, z and a yaw hinge (no tilt), no
-        gravity in MuJoCo and feet that do not collide (the belt's friction on them
-        is applied by :mod:`feeder_opt.simulate.floor`); False a free joint, gravity
-        and feet standing on MuJoCo's floor.
 
     Returns
     -------
@@ -301,29 +295,24 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, mu_floor: float, 
     y0, y1 = scene.bottom - 2 * a, scene.top + 2 * a
     geoms.append(_box("wall_left", (0.0, y1), (0.0, y0), 1, th, wall_h, s))
     geoms.append(_box("wall_right", (scene.width, y0), (scene.width, y1), 1, th, wall_h, s))
-    foot_type = 0 if planar else 1  # planar: the feet are load points of the belt's friction, not colliding geoms
     feet = "\n".join(f'<geom name="foot{i}" type="sphere" size="{s * rf:.6g}" pos="0 0 {-s * (h / 2 + rf):.6g}" '
-                     f'contype="{foot_type}" conaffinity="0" mass="0" friction="0 0 0" condim="3"/>'
-                     for i in range(n_feet))
+                     f'contype="0" conaffinity="0" mass="0"/>' for i in range(n_feet))
     solref, solimp = f"{2 * timestep:.6g} 1", f"0.95 0.99 {s * 0.01 * a:.6g}"
-    gravity = "0 0 0" if planar else "0 0 -9.81"
     full = " ".join(f"{v:.9g}" for v in inertia)
     return f"""<mujoco model="feeder">
  <compiler angle="degree"/>
- <option timestep="{timestep:.6g}" cone="elliptic" integrator="implicitfast" gravity="{gravity}"
+ <option timestep="{timestep:.6g}" cone="elliptic" integrator="implicitfast" gravity="0 0 0"
          tolerance="{SOLVER_TOLERANCE:.3g}"/>
  <default><geom solref="{solref}" solimp="{solimp}"/></default>
  <asset><mesh name="hull" vertex="{verts}"/>{"".join(meshes)}</asset>
  <worldbody>
-  <geom name="floor" type="plane" size="0 0 1" contype="1" conaffinity="1" priority="1" condim="1"
-        friction="{mu_floor:.9g} 0 0"/>
   <body name="frame">
    <joint name="belt" type="slide" axis="0 1 0" damping="0" armature="0"/>
    <inertial pos="0 0 0" mass="{m * FRAME_MASS_RATIO:.6g}" diaginertia="1 1 1"/>
    {chr(10).join(geoms)}
   </body>
   <body name="part" pos="0 0 {s * (h / 2 + 2 * rf):.6g}">
-   {_part_joints(planar, Z_DAMPING * m / timestep)}
+   {_part_joints(Z_DAMPING * m / timestep)}
    <inertial pos="0 0 0" mass="{m:.9g}" fullinertia="{full}"/>
    <geom name="prism" type="mesh" mesh="hull" contype="2" conaffinity="0" mass="0" friction="0 0 0"/>
    {feet}

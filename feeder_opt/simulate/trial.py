@@ -12,7 +12,7 @@ bit); the Python loop below handles the others, and all of them under
 Outcomes (see :mod:`feeder_opt.simulate.result`): ``success``, ``wrong_edge``,
 ``jammed`` (at rest on the ground for :data:`JAM_SECONDS` with a fence touched in the
 last :data:`TOUCH_SECONDS`),
-``tumbled`` (tilted by more than :data:`TILT_DEG`, or off the belt) and
+``tumbled`` (off the belt: the planar part cannot tip) and
 ``unresolved`` (not settled past the last fence within the time limit).
 """
 
@@ -28,15 +28,14 @@ from ..geometry.angles import deg, wrap180, wrap360
 from ..search.bfs import _bits as _bit_list
 from .floor import FloorFriction
 from .floorkernel import MAX_FENCES_C, compiled
-from .scene import FOOT, HEIGHT, UNIT_METRES, Scene
+from .scene import UNIT_METRES, Scene
 
-__all__ = ["TrialSpec", "TrialRecord", "Simulator", "CHUNK", "FLUSH_DEG", "JAM_SECONDS", "TILT_DEG"]
+__all__ = ["TrialSpec", "TrialRecord", "Simulator", "CHUNK", "FLUSH_DEG", "JAM_SECONDS", "JAM_SPEED"]
 
 CHUNK = 10
 FLUSH_DEG = 1.0  # an edge within this of the fence's direction is resting on it
 JAM_SECONDS = 1.5
 TOUCH_SECONDS = 0.25  # a fence touched this recently still holds the part (contacts flicker)
-TILT_DEG = 25.0
 REST_SPEED = 0.01  # fraction of the belt speed
 JAM_SPEED = 0.02  # fraction of the belt speed: slower along a touched fence for JAM_SECONDS is a jam
 REST_SPIN = 0.05  # rad/s
@@ -69,13 +68,6 @@ class TrialRecord:
     fence: int | None
     seconds: float
     poses: tuple = ()
-
-
-def _yaw_tilt(quat) -> tuple[float, float]:
-    w, x, y, z = quat
-    yaw = deg(math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
-    tilt = deg(math.acos(max(-1.0, min(1.0, 1 - 2 * (x * x + y * y)))))
-    return wrap360(yaw), tilt
 
 
 def _seg_dist(p, a, b) -> float:
@@ -127,10 +119,8 @@ class Simulator:
         self.seg_pts = [(np.array(g.p0) * s, np.array(g.p1) * s) for g in segs]
         self.belt_q, self.belt_v = int(m.jnt_qposadr[joint("belt")]), int(m.jnt_dofadr[joint("belt")])
         self.part_q, self.part_v = int(m.jnt_qposadr[joint("part")]), int(m.jnt_dofadr[joint("part")])
-        self.planar = m.jnt_type[joint("part")] != mujoco.mjtJoint.mjJNT_FREE
         a = spec.scene.radius
         self.a, self.v, self.width = a * s, spec.belt_speed * s, spec.scene.width * s
-        self.z_rest = s * (HEIGHT * a / 2 + 2 * FOOT * a)
         mu = float(m.pair_friction[0, 0]) if m.npair else 0.0
         travel = sum(math.dist(g.p0, g.p1) / _slide_factor(spec.scene.gammas[g.fence], mu) for g in segs if not g.tail)
         self.time_limit = 10.0 + 4.0 * travel / spec.belt_speed
@@ -159,26 +149,15 @@ class Simulator:
         m, d, s = self.model, self.data, self.s
         self.mj.mj_resetData(m, d)
         self.floor.place(np.asarray(feet, dtype=float) * s)
-        for i, g in enumerate(self.feet):
-            used = i < len(feet)
-            m.geom_pos[g, :2] = feet[i] * s if used else 0.0
-            m.geom_contype[g] = 1 if used else 0
-        half = math.radians(theta0) / 2
+        for i, g in enumerate(self.feet):  # where the belt's friction acts (the feet never collide)
+            m.geom_pos[g, :2] = feet[i] * s if i < len(feet) else 0.0
         pq = self.part_q
-        z0 = 0.0 if self.planar else 1e-3 * self.a + self.z_rest  # planar: at rest height (z relative to the body)
-        d.qpos[pq:pq + 3] = (x0 * s, self.spec.scene.drop_y * s, z0)
-        if self.planar:
-            d.qpos[pq + 3] = math.radians(theta0)
-        else:
-            d.qpos[pq + 3:pq + 7] = (math.cos(half), 0.0, 0.0, math.sin(half))
+        d.qpos[pq:pq + 4] = (x0 * s, self.spec.scene.drop_y * s, 0.0, math.radians(theta0))  # z: at its height
         d.qvel[self.belt_v] = self.v
 
-    def _pose_angles(self) -> tuple[float, float]:
-        """Orientation theta and tilt (degrees) of the part."""
-        pq = self.part_q
-        if self.planar:
-            return wrap360(deg(float(self.data.qpos[pq + 3]))), 0.0
-        return _yaw_tilt(self.data.qpos[pq + 3:pq + 7])
+    def _theta(self) -> float:
+        """Orientation theta of the part in degrees."""
+        return wrap360(deg(float(self.data.qpos[self.part_q + 3])))
 
     def _touching(self):
         """Fences in contact with the prism: (all touched fence indices, straight-fence ones, any frame geom)."""
@@ -235,10 +214,10 @@ class Simulator:
     def _chunk_args(self, record: bool):
         """The arguments of the C chunk loop for this trial, or None for Python's loop.
 
-        Python's loop runs when recording, for a free joint, without a compiler, or with too many
+        Python's loop runs when recording, without a compiler, or with too many
         fences or feet.
         """
-        if record or not self.planar or self._chunks is None or not self.floor._args:
+        if record or self._chunks is None or not self.floor._args:
             return None
         body, floor, q, v, n_feet, feet, k, eps = self.floor._args
         ints = np.array([body, floor, q, v, n_feet, self.prism, len(self._gammas), len(self.eta), self.belt_v, CHUNK,
@@ -311,16 +290,16 @@ class Simulator:
                     continue
             d.qvel[self.belt_v] = v
             pos, shift = d.qpos[pq:pq + 3], float(d.qpos[self.belt_q])
-            theta, tilt = self._pose_angles()
+            theta = self._theta()
             if record:
                 poses.append((float(d.time), pos[0] / s, (pos[1] - shift) / s, theta))
-            if tilt > TILT_DEG or not (-self.a < pos[0] < self.width + self.a) or pos[2] < -self.a:
+            if not (-self.a < pos[0] < self.width + self.a) or pos[2] < -self.a:
                 return done("tumbled")
             touched, straight, any_frame = self._touching()
             for i in straight:
                 j = self._flush_edge(gammas[i], theta)
                 edges[i] = j if j is not None else edges[i]
-            vel, spin = d.qvel[pv:pv + 3], float(d.qvel[pv + (3 if self.planar else 5)])
+            vel, spin = d.qvel[pv:pv + 3], float(d.qvel[pv + 3])
             if touched:
                 last_touch, last_fence = d.time, max(touched)
             if d.time - last_touch < TOUCH_SECONDS and math.hypot(vel[0], vel[1] - v) < JAM_SPEED * v:
