@@ -22,10 +22,11 @@ computed here.
 
 The part is its convex hull extruded to a thin prism (height 0.15 a) on
 slide joints in ``x``, ``y``, ``z`` and a yaw hinge: it cannot tip
-(docs/model.md is planar). MuJoCo carries no weight: gravity is off, nothing acts on ``z`` and the part stays at
-its height, and the belt's friction is applied per support foot by
-:mod:`feeder_opt.simulate.feet` and :mod:`feeder_opt.simulate.floor` (the feet
-are load points, not colliding geoms). The prism touches only the fences and
+(docs/model.md is planar). MuJoCo carries no weight: gravity is off, nothing
+acts on ``z`` and the part stays at its height, and the belt's friction is
+applied per support foot by :mod:`feeder_opt.simulate.feet` and
+:mod:`feeder_opt.simulate.floor` (the feet are load points, not colliding
+geoms). The prism touches only the fences and
 walls, through explicit pairs. (A MuJoCo floor under spherical feet made the
 part hop on every push and so let go of a jamming fence: README, "Jams".)
 
@@ -198,7 +199,7 @@ def _fence_mesh(f: int, pieces, th: float, height: float, s: float) -> tuple[str
     piece, met at each kink with the corner of an end face on the part's side, and
     MuJoCo's contact there could take that end face's normal, pointing back along
     the wall: a part sliding onto the tail stopped at the first kink as if jammed
-    (the quadrilateral's 21-degree fence, 2 of 40 trials; README, "Jams").
+    (the quadrilateral's 21-degree fence, 2 of 40 trials; README, "Fifth round").
     """
     front = [tuple(pieces[0].p0)] + [tuple(g.p1) for g in pieces]
     back = [q for g in pieces for q in _behind(g.p0, g.p1, g.side, th)]
