@@ -19,7 +19,7 @@ from ..mechanics.exits import check_exit
 from .feet import MAX_FEET, SUPPORT_FAMILIES, support_feet
 from .predict import RANGE_TOL_DEG, predict
 from .result import SimulationResult, classify
-from .scene import UNIT_METRES, build_scene, scene_xml
+from .scene import build_scene, metres_per_unit, scene_xml
 from .trial import FLUSH_DEG, Simulator, TrialSpec
 
 __all__ = ["simulate_fences", "simulate_design", "trial_starts", "DEFAULTS"]
@@ -123,7 +123,7 @@ def simulate_fences(part, fences, exit: str = "band", *, mu: float = 0.3, trials
         The physical fence friction simulated (default ``mu``).
     belt_speed : float
         Belt speed in mm per second, whatever the part's units (a part in unknown units
-        is simulated as millimetres, :data:`~feeder_opt.simulate.scene.UNIT_METRES`).
+        is simulated as millimetres, :func:`~feeder_opt.simulate.scene.metres_per_unit`).
     floor_friction : float
         Coulomb friction between the part's feet and the belt.
     timestep : float
@@ -158,7 +158,7 @@ def simulate_fences(part, fences, exit: str = "band", *, mu: float = 0.3, trials
     scene = build_scene(part, prediction.gammas, mu, exit)
     xml = scene_xml(scene, part.geometry.q, mu_fence=phys_mu, timestep=timestep,
                     n_feet=MAX_FEET)
-    speed = belt_speed * 1e-3 / UNIT_METRES.get(part.units, 1e-3)  # mm/s to part units per second
+    speed = belt_speed * 1e-3 / metres_per_unit(part.units)  # mm/s to part units per second
     spec = TrialSpec(xml, scene, part.geometry.q, tuple(float(e) for e in part.geometry.eta), speed, MAX_FEET,
                      floor_friction)
     tasks = [t + (t[0] == record,) for t in trial_starts(part, scene, trials, seed, support)]

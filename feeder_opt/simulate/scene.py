@@ -58,9 +58,26 @@ from ..geometry.angles import deg
 from ..layout.belt import belt_layout, placed_outline  # the one layout, tails included
 from ..layout.tail import TAIL_SEGMENTS
 
-__all__ = ["Segment", "Scene", "build_scene", "scene_xml", "placed_outline", "UNIT_METRES", "TAIL_SEGMENTS"]
+__all__ = ["Segment", "Scene", "build_scene", "scene_xml", "placed_outline", "UNIT_METRES", "metres_per_unit",
+           "TAIL_SEGMENTS"]
 
 UNIT_METRES = {"mm": 1e-3, "cm": 1e-2, "m": 1.0, "in": 0.0254, "inch": 0.0254}
+
+
+def metres_per_unit(units: str) -> float:
+    """Metres per unit of length ``units`` (:data:`UNIT_METRES`; any other unit is taken as mm).
+
+    Parameters
+    ----------
+    units : str
+        The part's unit name, e.g. ``"mm"`` or ``"in"``.
+
+    Returns
+    -------
+    float
+        The length of one unit in metres.
+    """
+    return UNIT_METRES.get(units, 1e-3)
 HEIGHT = 0.15  # prism height, in part radii
 FOOT = 0.05  # foot radius, in part radii
 THICK = 0.08  # fence thickness, in part radii
@@ -172,21 +189,18 @@ def _box(name: str, p0, p1, side: int, th: float, height: float, s: float) -> st
     p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
     d = p1 - p0
     length = float(np.hypot(*d))
-    t = d / length
-    left = np.array([-t[1], t[0]])
-    centre = 0.5 * (p0 + p1) - side * left * th / 2.0
-    ang = float(deg(math.atan2(t[1], t[0])))
+    centre = 0.5 * (p0 + p1) + _back(p0, p1, side, th) / 2.0
+    ang = float(deg(math.atan2(d[1], d[0])))
     return (f'<geom name="{name}" type="box" size="{s * length / 2:.6g} {s * th / 2:.6g} '
             f'{s * height / 2:.6g}" pos="{s * centre[0]:.6g} {s * centre[1]:.6g} {s * height / 2:.6g}" '
             f'euler="0 0 {ang:.9g}" contype="0" conaffinity="0"/>')
 
 
-def _behind(p0, p1, side: int, th: float) -> tuple:
-    """``p0`` and ``p1`` moved ``th`` to the side of the segment away from the part."""
-    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
-    t = (p1 - p0) / float(np.hypot(*(p1 - p0)))
-    back = -side * np.array([-t[1], t[0]]) * th
-    return p0 + back, p1 + back
+def _back(p0, p1, side: int, th: float) -> np.ndarray:
+    """The vector ``th`` long, square to the segment ``p0 -> p1``, pointing away from the part (``side``)."""
+    d = np.asarray(p1, float) - np.asarray(p0, float)
+    t = d / float(np.hypot(*d))
+    return -side * np.array([-t[1], t[0]]) * th
 
 
 def _fence_mesh(f: int, pieces, th: float, height: float, s: float) -> tuple[str, str]:
@@ -202,7 +216,7 @@ def _fence_mesh(f: int, pieces, th: float, height: float, s: float) -> tuple[str
     (the quadrilateral's 21-degree fence, 2 of 40 trials; README, "Fifth round").
     """
     front = [tuple(pieces[0].p0)] + [tuple(g.p1) for g in pieces]
-    back = [q for g in pieces for q in _behind(g.p0, g.p1, g.side, th)]
+    back = [np.asarray(q, float) + _back(g.p0, g.p1, g.side, th) for g in pieces for q in (g.p0, g.p1)]
     pts = [np.asarray(p, float) for p in front] + back
     verts = " ".join(f"{s * x:.9g} {s * y:.9g} {s * z:.9g}" for z in (0.0, height) for x, y in pts)
     return (f'<mesh name="fence{f}" vertex="{verts}"/>',
@@ -274,7 +288,7 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, timestep: float,
     str
         The MJCF document (lengths converted to metres).
     """
-    s = UNIT_METRES.get(scene.units, 1e-3)
+    s = metres_per_unit(scene.units)
     a = scene.radius
     h, rf, th = HEIGHT * a, FOOT * a, THICK * a
     wall_h = 2.5 * (h + 2 * rf)

@@ -28,7 +28,7 @@ from ..geometry.angles import deg, wrap180, wrap360
 from ..search.bfs import _bits as _bit_list
 from .floor import FloorFriction
 from .floorkernel import MAX_FENCES_C, compiled
-from .scene import UNIT_METRES, Scene
+from .scene import Scene, metres_per_unit
 
 __all__ = ["TrialSpec", "TrialRecord", "Simulator", "CHUNK", "FLUSH_DEG", "JAM_SECONDS", "JAM_SPEED"]
 
@@ -97,7 +97,7 @@ class Simulator:
         self.spec = spec
         m = self.model = mujoco.MjModel.from_xml_string(spec.xml)
         self.data = mujoco.MjData(m)
-        self.s = s = UNIT_METRES.get(spec.scene.units, 1e-3)
+        self.s = s = metres_per_unit(spec.scene.units)
         geom = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n)  # noqa: E731
         joint = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)  # noqa: E731
         self.prism = geom("prism")
@@ -169,15 +169,14 @@ class Simulator:
                                     self.line.ctypes.data, float(d.qpos[self.belt_q]), self._masks.ctypes.data)
             return set(_bit_list(int(self._masks[0]))), set(_bit_list(int(self._masks[1]))), bool(any_frame)
         g = np.asarray(d.contact.geom[:d.ncon])
-        other = np.where(g[:, 0] == self.prism, g[:, 1], np.where(g[:, 1] == self.prism, g[:, 0], -1))
-        other = other[other >= 0]
+        mine = (g[:, 0] == self.prism) | (g[:, 1] == self.prism)
+        other = np.where(g[:, 0] == self.prism, g[:, 1], g[:, 0])[mine]
         fences = self.seg_of[other]
         touched = {int(f) for f in fences if f >= 0}
         on = self.straight[other] == 1
         by_pos = self.straight[other] == 2
         if by_pos.any():  # a fence with its tail: on its straight part where the contact lies within its length
-            keep = (g[:, 0] == self.prism) | (g[:, 1] == self.prism)
-            p = np.asarray(d.contact.pos[:d.ncon])[keep]
+            p = np.asarray(d.contact.pos[:d.ncon])[mine]
             ln = self.line[other]
             u = (p[:, 0] - ln[:, 0]) * ln[:, 2] + (p[:, 1] - float(d.qpos[self.belt_q]) - ln[:, 1]) * ln[:, 3]
             on = on | (by_pos & (u <= ln[:, 4]))
