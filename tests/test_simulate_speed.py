@@ -195,3 +195,52 @@ def test_without_a_compiler_the_python_loop_runs_and_gives_the_same_records(tmp_
     assert floorkernel.compiled("chunks") is not None
     expected = repr([(r.outcome, r.edges, r.final_theta, r.seconds) for r in res.records])
     assert out.stdout.strip() == f"True {expected}"
+
+
+def _parked(sim: Simulator) -> list:
+    """The walls whose pair is parked now (``park_far_pairs``)."""
+    m, (g1, g2) = sim.model, sim._pair_geoms
+    return [int(w) for w, a, b in zip(np.where(g1 == sim.prism, g2, g1), m.pair_geom1, m.pair_geom2)
+            if sim._parked in (a, b)]
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(-0.05, 0.43), st.floats(-3.3, 0.2), st.floats(0.0, 3.5), st.floats(0.0, 360.0),
+       st.floats(-0.3, 0.3), st.floats(-0.3, 0.3), st.floats(-3.0, 3.0))
+def test_a_parked_pair_is_one_mujoco_finds_apart(x, y, shift, theta, vx, vy, spin):
+    """Any pose and speed: every wall whose pair is parked stands clear of the prism by a quarter radius at least."""
+    m, d, (pk, hp, r, margin) = BELT.model, BELT.data, BELT._park
+    d.qpos[:] = 0.0
+    d.qpos[BELT.part_q:BELT.part_q + 4] = (x, y, 0.0, np.radians(theta))
+    d.qpos[BELT.belt_q] = shift
+    d.qvel[:] = 0.0
+    d.qvel[BELT.part_v:BELT.part_v + 4] = (vx, vy, 0.0, spin)
+    d.qvel[BELT.belt_v] = BELT.v
+    mujoco.mj_kinematics(m, d)
+    floorkernel.compiled("park_far_pairs")(m._address, d._address, BELT.part_q, BELT.part_v, BELT.belt_q, BELT.belt_v,
+                                           10, len(pk), BELT._parked, pk.ctypes.data, hp.ctypes.data, r, margin)
+    parked = _parked(BELT)
+    for w in parked:
+        assert mujoco.mj_geomDistance(m, d, BELT.prism, w, 1.0, None) >= margin
+    m.pair_geom1[:], m.pair_geom2[:] = BELT._pair_geoms
+
+
+def test_far_pairs_are_parked_in_the_c_loop_and_the_trial_is_the_same():
+    """A belt trial with parking and one without: the same record, bit for bit; MuJoCo's timer is back after it."""
+    import ctypes
+
+    sim = _belt_sim()
+    timer = ctypes.c_void_p.in_dll(ctypes.CDLL(floorkernel._mujoco_paths()[1]), "mjcb_time").value
+    t = trial_starts(QUAD, sim.spec.scene, 1, 3, "mixed")[0]
+    sim._reset(t[1], t[2], t[3])
+    fast, seen = sim._chunk_args(False), []
+    for _ in range(300):  # 300 returns of the C loop: the part meets the first fences, walls and fences far and near
+        sim._plain_chunks(fast, [None] * 4, -1.0, None)
+        seen.append(len(_parked(sim)))
+    assert max(seen) >= 4 and min(seen) < max(seen)  # parked most of the time, and not always the same pairs
+    parked = sim.run(*t)
+    sim._park = None
+    plain = sim.run(*t)
+    assert (parked.outcome, parked.edges, parked.final_theta, parked.seconds) == \
+           (plain.outcome, plain.edges, plain.final_theta, plain.seconds)
+    assert ctypes.c_void_p.in_dll(ctypes.CDLL(floorkernel._mujoco_paths()[1]), "mjcb_time").value == timer

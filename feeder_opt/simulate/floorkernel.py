@@ -26,6 +26,14 @@ frame. Any other chunk, and any comparison within 1e-9 of its threshold (C's
 loop unbooked, which then treats it exactly as before; so the records stay the
 same bit for bit (``tests/test_simulate_speed.py``).
 
+Before every chunk, ``chunks`` also parks the contact pairs of walls the part
+cannot reach within it (``park_far_pairs``): MuJoCo tests a pair's bounding
+spheres only, and a fence or side wall is long, so every step ran the
+narrow phase of the prism against all of them (some 2.6 of 12 microseconds a
+step). A pair is parked only while the part stands off the wall's footprint by
+its own radius, a quarter of it and four chunks of its speed; such a pair
+gives no contact, so nothing else changes.
+
 The source is compiled once with ``cc`` into the cache of
 :func:`feeder_opt.search.kernel.load_library` (the hash covers the source, the
 ``mujoco`` version and the library's path). Without a compiler, or with
@@ -70,8 +78,8 @@ static int on_floor(const mjData *d, int floor)  /* floor < 0: the planar model,
 }
 
 /* n steps; k = mu m g / nfeet; feet (nfeet, 2) body frame, metres. Returns the steps taken. */
-int floor_steps(const mjModel *m, mjData *d, int n, int body, int floor, int q, int v,
-                int nfeet, const double *feet, double k, double eps)
+static int steps(const mjModel *m, mjData *d, int n, int body, int floor, int q, int v,
+                 int nfeet, const double *feet, double k, double eps)
 {
     double rx[MAXF], ry[MAXF], fx[MAXF], fy[MAXF], tq[MAXF];
     double *xfrc = d->xfrc_applied + 6 * body;
@@ -100,6 +108,18 @@ int floor_steps(const mjModel *m, mjData *d, int n, int body, int floor, int q, 
         mj_step(m, d);
     }
     return n;
+}
+
+/* MuJoCo's profiling timers cost two clock reads per timer and a call into the Python bindings'
+   clock (set at import): about a seventh of a step here. Off while these loops run, then back. */
+int floor_steps(const mjModel *m, mjData *d, int n, int body, int floor, int q, int v,
+                int nfeet, const double *feet, double k, double eps)
+{
+    mjfTime timer = mjcb_time;
+    mjcb_time = 0;
+    int done = steps(m, d, n, body, floor, q, v, nfeet, feet, k, eps);
+    mjcb_time = timer;
+    return done;
 }
 
 /* Simulator._touching: bit f of out[0] when fence f touches the prism, of out[1] when one of its
@@ -150,14 +170,41 @@ static int flush_edge(double gamma, double theta, const double *eta, int neta, d
     return best < flush ? j : -1;
 }
 
-/* ip: body floor q v nfeet prism nfence neta belt_v chunk belt_q; dp: k eps belt_speed time_limit xlo xhi zlo
-   touch_s jam_speed rest_speed rest_spin flush_deg.  st: last_touch, last_fence, plain chunks (out).
+/* Far pairs: contact pair p is parked (its wall's geom replaced by parked, a geom MuJoCo's bounding spheres always
+   reject) while the part, a disc of radius r about its centre, stands more than margin plus four
+   chunks of its speed over the frame off the footprint of the pair's wall; otherwise it gets its wall
+   back. The footprint is a convex polygon given as half-planes hp[3 k ..] = (nx, ny, c), n.x + c <= 0
+   inside, in the frame at rest (shift 0); pk[4 p ..] = (wall geom, first half-plane, count, 1 when the
+   wall is the pair's geom1, 2 when its geom2). A parked
+   pair is one MuJoCo would have found apart, so the contacts, and the trial, are the same. */
+void park_far_pairs(mjModel *m, const mjData *d, int q, int v, int belt_q, int belt_v, int steps, int npair,
+                    int parked, const int *pk, const double *hp, double r, double margin)
+{
+    double x = d->qpos[q], y = d->qpos[q + 1] - d->qpos[belt_q];
+    double speed = hypot(d->qvel[v], d->qvel[v + 1] - d->qvel[belt_v]) + fabs(d->qvel[v + 3]) * r;
+    double reach = r + margin + 4.0 * steps * m->opt.timestep * speed;
+    for (int p = 0; p < npair; p++) {
+        const int *k4 = pk + 4 * p;
+        const double *h = hp + 3 * k4[1];
+        double out = -1e300;
+        for (int k = 0; k < k4[2]; k++) {
+            double e = h[3 * k] * x + h[3 * k + 1] * y + h[3 * k + 2];
+            out = e > out ? e : out;
+        }
+        (k4[3] == 1 ? m->pair_geom1 : m->pair_geom2)[p] = out > reach ? parked : k4[0];
+    }
+}
+
+/* ip: body floor q v nfeet prism nfence neta belt_v chunk belt_q npair parked; dp: k eps belt_speed time_limit
+   xlo xhi zlo touch_s jam_speed rest_speed rest_spin flush_deg r margin (park_far_pairs; npair 0: none).
+   st: last_touch, last_fence, plain chunks (out).
    Steps chunk after chunk; a chunk whose outcome Python's loop would take as "continue" is booked here
    (edges, last touch); any other chunk is left to Python (returns 1, the chunk stepped, nothing booked).
    Returns 0 at the time limit, 2 after max_chunks. */
-int chunks(const mjModel *m, mjData *d, const int *ip, const double *dp, const int *seg_of,
-           const int *straight, const double *line, const double *gamma, const double *eta,
-           const double *feet, long long *edges, double *st, int max_chunks)
+static int plain_chunks(mjModel *m, mjData *d, const int *ip, const double *dp, const int *seg_of,
+                        const int *straight, const double *line, const double *gamma, const double *eta,
+                        const double *feet, long long *edges, double *st, const int *pk, const double *hp,
+                        int max_chunks)
 {
     int q = ip[2], v = ip[3], prism = ip[5], nfence = ip[6], neta = ip[7], belt_v = ip[8], chunk = ip[9];
     double vb = dp[2];
@@ -165,7 +212,8 @@ int chunks(const mjModel *m, mjData *d, const int *ip, const double *dp, const i
     st[2] = 0;
     for (int c = 0; c < max_chunks; c++) {
         if (!(d->time < dp[3])) return 0;
-        floor_steps(m, d, chunk, ip[0], ip[1], q, v, ip[4], feet, dp[0], dp[1]);
+        park_far_pairs(m, d, q, v, ip[10], belt_v, chunk, ip[11], ip[12], pk, hp, dp[12], dp[13]);
+        steps(m, d, chunk, ip[0], ip[1], q, v, ip[4], feet, dp[0], dp[1]);
         d->qvel[belt_v] = vb;
         double x = d->qpos[q], z = d->qpos[q + 2];
         if (!(dp[4] < x && x < dp[5]) || z < dp[6]) return 1;
@@ -196,6 +244,17 @@ int chunks(const mjModel *m, mjData *d, const int *ip, const double *dp, const i
         st[0] = lt; st[1] = lf; st[2] += 1;
     }
     return 2;
+}
+
+int chunks(mjModel *m, mjData *d, const int *ip, const double *dp, const int *seg_of,
+           const int *straight, const double *line, const double *gamma, const double *eta,
+           const double *feet, long long *edges, double *st, const int *pk, const double *hp, int max_chunks)
+{
+    mjfTime timer = mjcb_time;  /* as in floor_steps */
+    mjcb_time = 0;
+    int code = plain_chunks(m, d, ip, dp, seg_of, straight, line, gamma, eta, feet, edges, st, pk, hp, max_chunks);
+    mjcb_time = timer;
+    return code;
 }
 """
 
@@ -240,7 +299,9 @@ def _library():
                 lib.floor_steps.argtypes = [ptr, ptr] + [i32] * 6 + [ptr, ctypes.c_double, ctypes.c_double]
                 lib.touching.argtypes = [ptr, i32, ptr, ptr, ptr, ctypes.c_double, ptr]
                 lib.chunks.restype = i32
-                lib.chunks.argtypes = [ptr] * 12 + [i32]
+                lib.chunks.argtypes = [ptr] * 14 + [i32]
+                lib.park_far_pairs.restype = None
+                lib.park_far_pairs.argtypes = [ptr, ptr] + [i32] * 7 + [ptr, ptr, ctypes.c_double, ctypes.c_double]
                 _lib = lib
     return _lib or None
 
@@ -250,11 +311,11 @@ def compiled(name: str):
 
     Parameters
     ----------
-    name : {"floor_steps", "touching", "chunks"}
+    name : {"floor_steps", "touching", "chunks", "park_far_pairs"}
         ``floor_steps(model_ptr, data_ptr, n, body, floor_geom, q, v, n_feet, feet_ptr, k, eps)``
         with ``k = mu m g / n_feet``; ``touching(data_ptr, prism_geom, seg_of_ptr, straight_ptr,
         line_ptr, shift, out_ptr)`` (``int32`` arrays and ``float64[5]`` rows per geom, the frame's
-        shift, ``int64[2]`` out); ``chunks`` as its comment says.
+        shift, ``int64[2]`` out); ``chunks`` and ``park_far_pairs`` as their comments say.
 
     Returns
     -------

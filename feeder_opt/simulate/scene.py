@@ -37,7 +37,10 @@ their element-wise maximum (and ``solmix`` weights solref/solimp).
 Part-fence contacts are therefore explicit ``<pair>`` elements with exactly
 ``mu`` and the scene's ``solref``/``solimp`` (a pair takes neither from its
 geoms: left alone it has MuJoCo's defaults, ten times softer);
-``tests/test_simulate.py`` reads them back from ``mjData.contact``. Cones are
+``tests/test_simulate.py`` reads them back from ``mjData.contact``. (The
+frame also carries ``parked``, a small sphere far below the belt that no
+bounding sphere reaches: the compiled trial loop puts it in place of a wall
+the part cannot reach, :mod:`feeder_opt.simulate.floorkernel`.) Cones are
 elliptic (``cone="elliptic"``): pyramidal cones make the friction force, and so
 pushing, depend on the direction of sliding.
 
@@ -325,6 +328,7 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, timestep: float,
    <joint name="belt" type="slide" axis="0 1 0" damping="0" armature="0"/>
    <inertial pos="0 0 0" mass="{m * FRAME_MASS_RATIO:.6g}" diaginertia="1 1 1"/>
    {chr(10).join(geoms)}
+   <geom name="parked" type="sphere" size="{s * rf:.6g}" pos="0 0 {-20 * s * a:.6g}" contype="0" conaffinity="0" mass="0"/>
   </body>
   <body name="part" pos="0 0 {s * (h / 2 + 2 * rf):.6g}">
    {_part_joints(Z_DAMPING * m / timestep)}

@@ -128,6 +128,37 @@ class Simulator:
         self.eta = np.asarray(spec.eta, dtype=float)
         self.floor = FloorFriction(mujoco, m, self.data, spec.mu_floor, self.part_q, self.part_v)
         self._fast_lookups(len(spec.scene.gammas))
+        self._pair_geoms, self._parked = (m.pair_geom1.copy(), m.pair_geom2.copy()), geom("parked")
+        self._park = self._footprints(float(np.hypot(*np.asarray(spec.q, float).T).max()) * s)
+
+    def _footprints(self, r: float):
+        """``park_far_pairs``'s arrays (:mod:`.floorkernel`): every pair's wall as half-planes, frame at rest.
+
+        A wall's footprint is the convex hull of its geom's vertices seen from above (MuJoCo
+        collides a mesh as its convex hull; a box is its eight corners), taken from the
+        compiled model with the frame at rest. None when a pair is not the prism and a wall.
+        """
+        from scipy.spatial import ConvexHull
+
+        m, mj = self.model, self.mj
+        g1, g2 = self._pair_geoms
+        if m.npair == 0 or self._parked < 0 or ((g1 == self.prism) == (g2 == self.prism)).any():
+            return None
+        d = mj.MjData(m)
+        mj.mj_kinematics(m, d)  # qpos0: the frame at rest, shift 0
+        rows: list = []
+        index: list = []
+        for g, slot in zip(np.where(g1 == self.prism, g2, g1), np.where(g1 == self.prism, 2, 1)):
+            if m.geom_type[g] == mj.mjtGeom.mjGEOM_BOX:
+                local = np.array([(i, j, k) for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)]) * m.geom_size[g]
+            else:
+                mesh = m.geom_dataid[g]
+                local = m.mesh_vert[m.mesh_vertadr[mesh]:m.mesh_vertadr[mesh] + m.mesh_vertnum[mesh]]
+            xy = (d.geom_xpos[g] + local @ d.geom_xmat[g].reshape(3, 3).T)[:, :2]
+            eq = ConvexHull(xy).equations  # n.x + c <= 0 inside, n unit
+            index.append((int(g), len(rows), len(eq), int(slot)))
+            rows.extend(eq.tolist())
+        return (np.array(index, dtype=np.int32), np.array(rows, dtype=float), r, 0.25 * self.a)
 
     def _fast_lookups(self, n_fences: int) -> None:
         """Arrays for :meth:`_touching`, :meth:`_flush_edge` and :meth:`_gap` (the same answers, fewer calls)."""
@@ -154,6 +185,7 @@ class Simulator:
         pq = self.part_q
         d.qpos[pq:pq + 4] = (x0 * s, self.spec.scene.drop_y * s, 0.0, math.radians(theta0))  # z: at its height
         d.qvel[self.belt_v] = self.v
+        m.pair_geom1[:], m.pair_geom2[:] = self._pair_geoms  # the C chunk loop parks far pairs (``_chunk_args``)
 
     def _theta(self) -> float:
         """Orientation theta of the part in degrees."""
@@ -219,12 +251,14 @@ class Simulator:
         if record or self._chunks is None or not self.floor._args:
             return None
         body, floor, q, v, n_feet, feet, k, eps = self.floor._args
+        pk, hp, r, margin = self._park or (np.zeros((1, 4), np.int32), np.zeros((1, 3)), 0.0, 0.0)
         ints = np.array([body, floor, q, v, n_feet, self.prism, len(self._gammas), len(self.eta), self.belt_v, CHUNK,
-                         self.belt_q], dtype=np.int32)
+                         self.belt_q, len(pk) if self._park else 0, self._parked], dtype=np.int32)
         reals = np.array([k, eps, self.v, self.time_limit, -self.a, self.width + self.a, -self.a, TOUCH_SECONDS,
-                          JAM_SPEED * self.v, REST_SPEED * self.v, REST_SPIN, FLUSH_DEG])
-        arrays = (ints, reals, self._seg_of32, self._straight32, self.line, self._gammas, self.eta)
-        return arrays, [x.ctypes.data for x in arrays] + [feet]
+                          JAM_SPEED * self.v, REST_SPEED * self.v, REST_SPIN, FLUSH_DEG, r, margin])
+        arrays = (ints, reals, self._seg_of32, self._straight32, self.line, self._gammas, self.eta, pk, hp)
+        ptrs = [x.ctypes.data for x in arrays]
+        return arrays, ptrs[:7] + [feet] + ptrs[7:]
 
     def _plain_chunks(self, fast, edges: list, last_touch: float, last_fence):
         """Step on in C (``chunks`` of :mod:`.floorkernel`) while a chunk would only book edges and touches.
@@ -236,7 +270,9 @@ class Simulator:
         assert self._chunks is not None  # _chunk_args gives None without it
         e[:len(edges)] = [-1 if j is None else j for j in edges]
         st[:2] = last_touch, -1.0 if last_fence is None else last_fence
-        code = self._chunks(self.model._address, self.data._address, *fast[1], e.ctypes.data, st.ctypes.data, 1000)
+        ptrs = fast[1]
+        code = self._chunks(self.model._address, self.data._address, *ptrs[:8], e.ctypes.data, st.ctypes.data,
+                            *ptrs[8:], 1000)
         edges[:] = [None if j < 0 else int(j) for j in e[:len(edges)]]
         return code == 1, float(st[0]), (None if st[1] < 0 else int(st[1])), int(st[2])
 
