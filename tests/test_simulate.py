@@ -72,8 +72,8 @@ def test_importing_the_simulator_loads_no_mujoco_or_matplotlib():
 
 def _sim(part, gammas, mu, exit="band", floor=0.4):
     scene = build_scene(part, gammas, mu, exit)
-    xml = scene_xml(scene, part.geometry.q, mu_fence=mu, timestep=0.001, n_feet=16)
-    return Simulator(TrialSpec(xml, scene, part.geometry.q, tuple(part.geometry.eta), 100.0, 16, floor))
+    xml = scene_xml(scene, part.geometry.q, mu_fence=mu, timestep=0.001)
+    return Simulator(TrialSpec(xml, scene, part.geometry.q, tuple(part.geometry.eta), 100.0, floor))
 
 
 def test_fence_contacts_get_the_model_friction_and_the_scenes_stiffness_and_nothing_else_touches():

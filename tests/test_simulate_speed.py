@@ -51,8 +51,8 @@ SAME_ROUNDING = pytest.mark.skipif(not _blas_rotates_with_fma(),
 
 def _sim(part, compiled: bool, gammas=(55.0,), mu=0.3, floor=0.4) -> Simulator:
     scene = build_scene(part, list(gammas), mu, "band")
-    xml = scene_xml(scene, part.geometry.q, mu_fence=mu, timestep=0.001, n_feet=MAX_FEET)
-    sim = Simulator(TrialSpec(xml, scene, part.geometry.q, tuple(part.geometry.eta), 100.0, MAX_FEET, floor))
+    xml = scene_xml(scene, part.geometry.q, mu_fence=mu, timestep=0.001)
+    sim = Simulator(TrialSpec(xml, scene, part.geometry.q, tuple(part.geometry.eta), 100.0, floor))
     sim.floor = FloorFriction(mujoco, sim.model, sim.data, floor, sim.part_q, sim.part_v, compiled=compiled)
     assert (sim.floor.kernel is not None) == compiled
     return sim
@@ -139,8 +139,8 @@ def test_feeder_opt_kernel_numpy_keeps_the_python_loop():
 
 def _belt_sim() -> Simulator:
     scene = build_scene(QUAD, [70.0, -70.0, 21.0, -70.0], 0.3, "belt")
-    xml = scene_xml(scene, QUAD.geometry.q, mu_fence=0.3, timestep=0.001, n_feet=MAX_FEET)
-    return Simulator(TrialSpec(xml, scene, QUAD.geometry.q, tuple(QUAD.geometry.eta), 100.0, MAX_FEET, 0.4))
+    xml = scene_xml(scene, QUAD.geometry.q, mu_fence=0.3, timestep=0.001)
+    return Simulator(TrialSpec(xml, scene, QUAD.geometry.q, tuple(QUAD.geometry.eta), 100.0, 0.4))
 
 
 BELT = _belt_sim()

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import SimulationError
 from ..mechanics.exits import check_exit
-from .feet import MAX_FEET, SUPPORT_FAMILIES, support_feet
+from .feet import SUPPORT_FAMILIES, support_feet
 from .predict import RANGE_TOL_DEG, predict
 from .result import SimulationResult, classify
 from .scene import build_scene, metres_per_unit, scene_xml
@@ -156,11 +156,9 @@ def simulate_fences(part, fences, exit: str = "band", *, mu: float = 0.3, trials
         raise SimulationError(str(e)) from None
     t0 = time.perf_counter()
     scene = build_scene(part, prediction.gammas, mu, exit)
-    xml = scene_xml(scene, part.geometry.q, mu_fence=phys_mu, timestep=timestep,
-                    n_feet=MAX_FEET)
+    xml = scene_xml(scene, part.geometry.q, mu_fence=phys_mu, timestep=timestep)
     speed = belt_speed * 1e-3 / metres_per_unit(part.units)  # mm/s to part units per second
-    spec = TrialSpec(xml, scene, part.geometry.q, tuple(float(e) for e in part.geometry.eta), speed, MAX_FEET,
-                     floor_friction)
+    spec = TrialSpec(xml, scene, part.geometry.q, tuple(float(e) for e in part.geometry.eta), speed, floor_friction)
     tasks = [t + (t[0] == record,) for t in trial_starts(part, scene, trials, seed, support)]
     records = tuple(_run(spec, tasks, workers))
     settings = {"fence_friction": phys_mu, "model_friction": mu, "floor_friction": floor_friction,

@@ -264,12 +264,13 @@ def _part_joints(z_damping: float) -> str:
 
 
 def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, timestep: float,
-              n_feet: int, density: float = 1200.0) -> str:
-    """MJCF text of ``scene`` with the part of hull ``q`` (body frame, part units) and ``n_feet`` feet.
+              density: float = 1200.0) -> str:
+    """MJCF text of ``scene`` with the part of hull ``q`` (body frame, part units).
 
-    The feet are placed later, per trial (``model.geom_pos``; unused feet are parked at the
-    origin). They never collide: there is no floor in MuJoCo and no gravity (module docstring);
-    they are where the belt's friction acts.
+    The support feet are not in it: there is no floor in MuJoCo and no gravity (module
+    docstring), and the feet are only the points where :mod:`.floor` applies the belt's
+    friction, placed per trial. (Foot geoms that never collided cost about a twentieth of a step in
+    MuJoCo's kinematics and were dropped.)
 
     Parameters
     ----------
@@ -281,8 +282,6 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, timestep: float,
         Coulomb friction of the fences (the belt's is applied by :mod:`.floor`).
     timestep : float
         MuJoCo time step in seconds.
-    n_feet : int
-        Number of foot geoms to allocate.
     density : float, optional
         Part density in kg per cubic metre.
 
@@ -313,8 +312,6 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, timestep: float,
     y0, y1 = scene.bottom - 2 * a, scene.top + 2 * a
     geoms.append(_box("wall_left", (0.0, y1), (0.0, y0), 1, th, wall_h, s))
     geoms.append(_box("wall_right", (scene.width, y0), (scene.width, y1), 1, th, wall_h, s))
-    feet = "\n".join(f'<geom name="foot{i}" type="sphere" size="{s * rf:.6g}" pos="0 0 {-s * (h / 2 + rf):.6g}" '
-                     f'contype="0" conaffinity="0" mass="0"/>' for i in range(n_feet))
     solref, solimp = f"{2 * timestep:.6g} 1", f"0.95 0.99 {s * 0.01 * a:.6g}"
     full = " ".join(f"{v:.9g}" for v in inertia)
     return f"""<mujoco model="feeder">
@@ -334,7 +331,6 @@ def scene_xml(scene: Scene, q: np.ndarray, *, mu_fence: float, timestep: float,
    {_part_joints(Z_DAMPING * m / timestep)}
    <inertial pos="0 0 0" mass="{m:.9g}" fullinertia="{full}"/>
    <geom name="prism" type="mesh" mesh="hull" contype="2" conaffinity="0" mass="0" friction="0 0 0"/>
-   {feet}
   </body>
  </worldbody>
  <contact>

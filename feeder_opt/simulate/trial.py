@@ -50,7 +50,6 @@ class TrialSpec:
     q: np.ndarray
     eta: tuple
     belt_speed: float  # part units per second
-    n_feet: int
     mu_floor: float = 0.4  # the belt's friction on the feet (applied by :mod:`.floor`)
 
 
@@ -101,7 +100,6 @@ class Simulator:
         geom = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, n)  # noqa: E731
         joint = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)  # noqa: E731
         self.prism = geom("prism")
-        self.feet = [geom(f"foot{i}") for i in range(spec.n_feet)]
         segs = spec.scene.segments
         self.seg_of = np.full(m.ngeom, -2, dtype=int)  # fence index of a geom; -1 walls; -2 not the frame
         self.straight = np.zeros(m.ngeom, dtype=int)  # 1 straight, 0 tail, 2 fence with tail: by position
@@ -180,8 +178,6 @@ class Simulator:
         m, d, s = self.model, self.data, self.s
         self.mj.mj_resetData(m, d)
         self.floor.place(np.asarray(feet, dtype=float) * s)
-        for i, g in enumerate(self.feet):  # where the belt's friction acts (the feet never collide)
-            m.geom_pos[g, :2] = feet[i] * s if i < len(feet) else 0.0
         pq = self.part_q
         d.qpos[pq:pq + 4] = (x0 * s, self.spec.scene.drop_y * s, 0.0, math.radians(theta0))  # z: at its height
         d.qvel[self.belt_v] = self.v
