@@ -1,6 +1,6 @@
 """``python -m feeder_opt``: the same command line as ``feeder-opt``."""
 
-from .cli import main
+from .cli import run
 
 if __name__ == "__main__":
-    main(prog_name="feeder-opt")
+    run()

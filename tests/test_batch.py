@@ -327,7 +327,8 @@ def test_resume_after_sigkill_gives_the_uninterrupted_file(tmp_path):
     assert normalized(jsonl(out)) == normalized(jsonl(ref))
 
 
-def test_sigint_writes_what_is_done_and_exits_130(tmp_path):
+@pytest.mark.parametrize("again", [pytest.param((), id="once"), pytest.param((0.01, 0.05), id="three-times")])
+def test_sigint_writes_what_is_done_and_exits_130(tmp_path, again):
     cat = slow_catalogue(tmp_path / "cat")
     out = tmp_path / "out.csv"
     proc = start([cat, "--out", out, "--exit", "fence", "--workers", 1, "--checkpoint-seconds", 0], tmp_path)
@@ -335,6 +336,10 @@ def test_sigint_writes_what_is_done_and_exits_130(tmp_path):
         wait_for_lines(out, 2, proc)  # the CSV header and one record
         seen = len(out.read_text().splitlines()) - 1
         os.kill(proc.pid, signal.SIGINT)  # the main process only: it must stop its workers itself
+        for gap in again:  # an impatient user: more Ctrl-C while it stops change nothing (stop_once)
+            time.sleep(gap)
+            if proc.poll() is None:
+                os.kill(proc.pid, signal.SIGINT)
         _, stderr = proc.communicate(timeout=20)
     finally:
         if proc.poll() is None:

@@ -305,16 +305,35 @@ def _wait_for_cpu(pid: int, seconds: float, timeout: float = 120.0) -> None:
     raise AssertionError(f"process {pid} never used {seconds} s of CPU")
 
 
-def test_ctrl_c_during_design_exits_130(tmp_path):
+def _interrupt_design(tmp_path, *gaps: float, command=FEEDER_OPT) -> tuple[int, str]:
+    """Ctrl-C a slow ``design`` once, and again after each of ``gaps`` seconds; its exit code and stderr."""
     part = tmp_path / "slow.json"
     shutil.copy(MODELS / "bracket-with-hole.json", part)  # tens of seconds of search at this step in the numpy loop
     env = {**os.environ, "FEEDER_OPT_KERNEL": "numpy"}  # the compiled kernel could finish before the signal
-    p = subprocess.Popen([*FEEDER_OPT, "design", str(part), "--angle-step", "0.05", "--exit", "fence", "--robust"],
+    p = subprocess.Popen([*command, "design", str(part), "--angle-step", "0.05", "--exit", "fence", "--robust"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT, env=env)
     _wait_for_cpu(p.pid, 2.0)  # past start-up (about 0.5 s of CPU) and into the search, however loaded the machine
     p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=60)
-    assert p.returncode == 130, err
+    for gap in gaps:
+        time.sleep(gap)
+        p.send_signal(signal.SIGINT)  # does nothing once the process has ended
+    _, err = p.communicate(timeout=60)
+    return p.returncode, err
+
+
+@pytest.mark.parametrize("command", [pytest.param(FEEDER_OPT, id="python-m"),
+                                     pytest.param([str(Path(sys.executable).with_name("feeder-opt"))], id="script")])
+def test_ctrl_c_during_design_exits_130(tmp_path, command):
+    code, err = _interrupt_design(tmp_path, command=command)
+    assert code == 130, err
+    assert err == "interrupted\n"
+
+
+@pytest.mark.parametrize("gap", [0.001, 0.01, 0.05])
+def test_a_second_ctrl_c_while_it_stops_changes_nothing(tmp_path, gap):
+    """Before stop_once: a traceback (in threading._shutdown), or exit -2 (killed by SIGINT) after "interrupted"."""
+    code, err = _interrupt_design(tmp_path, gap, gap)
+    assert code == 130, err
     assert err == "interrupted\n"
 
 
@@ -365,3 +384,22 @@ def test_sigkill_of_the_batch_leaves_no_process_behind(tmp_path):
     for k in alive:
         os.kill(k, signal.SIGKILL)
     assert not alive
+
+
+def test_run_installs_stop_once_only_where_sigint_is_not_ignored(monkeypatch):
+    import feeder_opt.cli as cli
+
+    calls = []
+    monkeypatch.setattr(cli, "main", lambda **kw: calls.append(signal.getsignal(signal.SIGINT)))
+    previous = signal.getsignal(signal.SIGINT)
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # as under nohup or `&`
+        cli.run()
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        cli.run()
+        assert calls == [signal.SIG_IGN, cli.stop_once]
+        with pytest.raises(KeyboardInterrupt):
+            cli.stop_once(signal.SIGINT, None)
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN  # the next Ctrl-C is ignored
+    finally:
+        signal.signal(signal.SIGINT, previous)

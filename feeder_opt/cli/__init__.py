@@ -17,6 +17,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import importlib
+import signal
 from typing import NoReturn
 
 import click
@@ -26,7 +27,7 @@ from ..errors import FeederError
 from ..io.atomic import STDOUT_LABEL, WRITE_ERRNOS, flush_stdout
 from ..io.safe_text import printable
 
-__all__ = ["main", "report_errors", "fail", "exit_with", "EXIT_OK", "EXIT_INVALID", "EXIT_USAGE", "EXIT_NO_FEEDER",
+__all__ = ["main", "run", "stop_once", "report_errors", "fail", "exit_with", "EXIT_OK", "EXIT_INVALID", "EXIT_USAGE", "EXIT_NO_FEEDER",
            "EXIT_INTERRUPTED"]
 
 EXIT_OK = 0
@@ -74,6 +75,36 @@ def exit_with(code: int) -> NoReturn:
         Never returns: raises ``click.exceptions.Exit``.
     """
     raise click.exceptions.Exit(code)
+
+
+def stop_once(signum, frame) -> NoReturn:
+    """Signal handler: the first Ctrl-C (or, in a batch, SIGTERM) stops the command; later ones are ignored.
+
+    The first signal raises :class:`KeyboardInterrupt`, which :func:`report_errors`
+    (and ``batch``, which first writes the records done so far) turns into
+    ``interrupted`` and exit 130. A second one while the command stops used to
+    cut that short: a traceback, ``Aborted!`` with exit 1, or the process killed
+    by the signal (exit -2) after ``interrupted``, depending on when it came. So
+    this handler ignores both signals that it handles from then on; the stop
+    itself is short (a local batch terminates its workers), and SIGKILL or
+    Ctrl-\\ (SIGQUIT) still end the process at once.
+
+    Parameters
+    ----------
+    signum : int
+        The signal's number (unused: SIGINT and SIGTERM stop alike).
+    frame : frame or None
+        The interrupted frame (unused).
+
+    Returns
+    -------
+    NoReturn
+        Never returns: raises ``KeyboardInterrupt``.
+    """
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        if signal.getsignal(sig) is stop_once:
+            signal.signal(sig, signal.SIG_IGN)
+    raise KeyboardInterrupt
 
 
 def report_errors(callback):
@@ -134,6 +165,20 @@ def main() -> None:
     degrees; human output goes to stdout, JSON to --json FILE (or - for
     stdout), logs to stderr.
     """
+
+
+def run() -> None:
+    """Run the ``feeder-opt`` program (its console script and ``python -m feeder_opt``).
+
+    The same as :data:`main`, with Ctrl-C handled by :func:`stop_once` for the
+    whole life of the process (a process started with SIGINT ignored, as by
+    ``nohup`` or ``&``, keeps ignoring it). :data:`main` itself installs no
+    handler, so calling it in-process (click's ``CliRunner``) leaves the
+    caller's signals alone.
+    """
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, stop_once)
+    main(prog_name="feeder-opt")
 
 
 def _register(group: click.Group, names=_COMMANDS) -> None:

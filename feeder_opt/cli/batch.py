@@ -16,7 +16,7 @@ from rich.text import Text
 
 from ..io.parts import SUPPORTED_SUFFIXES
 from ..mechanics.exits import EXIT_MODELS
-from . import EXIT_INTERRUPTED, EXIT_INVALID, EXIT_OK, exit_with, report_errors
+from . import EXIT_INTERRUPTED, EXIT_INVALID, EXIT_OK, exit_with, report_errors, stop_once
 from ..io.safe_text import printable
 from .guard import refuse_overwriting_inputs
 from .design import as_made_model, build_model, outline_tol_option, robust_options, robust_request
@@ -84,19 +84,16 @@ def _progress(enabled: bool):
 
 @contextlib.contextmanager
 def _sigterm_interrupts():
-    """Within the run, SIGTERM stops it like Ctrl-C (records so far are written)."""
+    """Within the run, SIGTERM stops it like Ctrl-C (records so far are written), once (``stop_once``)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGTERM, interrupt)
+    previous = signal.signal(signal.SIGTERM, stop_once)
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        if signal.getsignal(signal.SIGTERM) is stop_once:  # after a stop it stays ignored until the exit
+            signal.signal(signal.SIGTERM, previous)
 
 
 def _scheduler(ctx, param, value):
