@@ -175,6 +175,12 @@ def run() -> None:
     ``nohup`` or ``&``, keeps ignoring it). :data:`main` itself installs no
     handler, so calling it in-process (click's ``CliRunner``) leaves the
     caller's signals alone.
+
+    Returns
+    -------
+    None
+        Never returns normally: click's standalone mode ends the process with the
+        command's exit code (``SystemExit``).
     """
     if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
         signal.signal(signal.SIGINT, stop_once)
