@@ -11,6 +11,7 @@ once; the keys are the same tuples as :func:`~feeder_opt.robust.cell_key`
 from __future__ import annotations
 
 from .mechanics.push import push_function
+from .robust_polytope import _ends
 from .search.verify import edge_set_step
 
 __all__ = ["CellKeys"]
@@ -40,8 +41,6 @@ class CellKeys:
         key = (g, g_next, current)
         hit = self._steps.get(key)
         if hit is None:
-            from .robust import _ends
-
             nxt = tuple(edge_set_step(self.part, self.pfs, self.model.exit, g, g_next, list(current)))
             ends = tuple((e, tag, L) for _, e, tag, _, _, L in _ends(self.part, self.model, [g, g_next],
                                                                        [list(current)], self.pfs))

@@ -9,7 +9,7 @@ at the whole set. :class:`PairSteps` therefore tabulates, for every pair of
 angles a search graph uses, each edge's image and ends with the same numpy
 arithmetic, vectorised over the next angles and the edges (the contact normals
 of :func:`~feeder_opt.mechanics.exits.next_contact_arc` and of
-:func:`feeder_opt.robust._ends`, and :meth:`PushFunction.index
+:func:`feeder_opt.robust_polytope._ends`, and :meth:`PushFunction.index
 <feeder_opt.mechanics.push.PushFunction.index>`); a step is then a few tuple
 joins. ``tests/test_robust_cells.py`` checks every step against
 :class:`~feeder_opt.cellkeys.CellKeys`. Parts as made (an outline tolerance)
@@ -62,7 +62,7 @@ class PairSteps:
         lo, hi = next_contact_arc(eta, g, gn, ex)  # the image of each edge, as edge_set_step
         spread = pf.exit_spread(np.arange(K))
         a, b = pf_next.index(lo - spread)[0], pf_next.index(hi + spread)[1]
-        ends = []  # the arc ends, as robust._ends: nu_F = eta + s (x_i + x_i+1), nu_B = eta + s (90 + x_i+1)
+        ends = []  # the arc ends, as robust_polytope._ends: nu_F = eta + s (x_i + x_i+1), nu_B = eta + s (90 + x_i+1)
         eta_e = pf.eta[:K][None, :]
         if ex in ("band", "fence"):
             nu = eta_e + (s * abs(g) + s * np.abs(gn))

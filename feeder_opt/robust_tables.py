@@ -8,7 +8,7 @@ run on it finds the shortest **grid** design that still leaves one edge when
   ``2t``, it depends on two fences; ``nu_B`` by ``t``),
 * the friction is anywhere in ``uncertainty.friction_range`` and the centre of
   mass anywhere in the disk of ``uncertainty.com_radius``: every breakpoint
-  ``b_v`` lies in its exact interval (:func:`feeder_opt.robust._spreads`, the
+  ``b_v`` lies in its exact interval (:func:`feeder_opt.robust_polytope._spreads`, the
   same intervals as the class polytope), taken independently (conservative),
 * and every fence with its error stays buildable: ``angle_min <= |gamma| - t``,
   ``|gamma| + t <= max_angle``, ``|gamma| - t > atan(mu_hi)``; under ``band``
@@ -40,7 +40,7 @@ import numpy as np
 from .constants import tol
 from .mechanics.exits import clean_threshold
 from .mechanics.push import friction_angle
-from .robust import Uncertainty, _bp_vertex, _spreads
+from .robust_polytope import Uncertainty, _bp_vertex, _spreads
 from .search.tables import Transitions
 
 __all__ = ["RobustTransitions"]
