@@ -32,6 +32,7 @@ DOCUMENTED = ["feeder_opt", "feeder_opt.analysis", "feeder_opt.arrays", "feeder_
               "feeder_opt.layout.plan", "feeder_opt.layout.svg_out", "feeder_opt.mechanics",
               "feeder_opt.mechanics.exits", "feeder_opt.mechanics.fence_length", "feeder_opt.mechanics.push",
               "feeder_opt.mechanics.tolerance", "feeder_opt.mechanics.tolerance_uses", "feeder_opt.nofeeder",
+              "feeder_opt.nofeeder_text",
               "feeder_opt.report", "feeder_opt.report.canvas", "feeder_opt.report.catalogue",
               "feeder_opt.report.context", "feeder_opt.report.figures", "feeder_opt.report.figures_feeder",
               "feeder_opt.report.figures_tree", "feeder_opt.report.histogram", "feeder_opt.report.html",
