@@ -19,7 +19,7 @@ from ..mechanics.exits import EXIT_MODELS
 from . import EXIT_INTERRUPTED, EXIT_INVALID, EXIT_OK, exit_with, report_errors, stop_once
 from ..io.safe_text import printable
 from .guard import refuse_overwriting_inputs
-from .design import as_made_model, build_model, outline_tol_option, robust_options, robust_request
+from .model_options import as_made_model, build_model, outline_tol_option, robust_options, robust_request
 from .options import (angle_step_option, angles_option, cad_options, compose, friction_option, max_fences_option,
                       suffix_callback, symmetry_tol_option)
 
