@@ -138,7 +138,7 @@ def dask_client(scheduler: str, *, workers: int | None = None, memory_limit="aut
         if scheduler == LOCAL:
             import dask
 
-            from .pool import default_workers
+            from .inputs import default_workers
 
             try:
                 with dask.config.set(_LOCAL_CONFIG):

@@ -28,13 +28,13 @@ from .jobs import (
 )
 from .spool import Spool, SpooledJobs
 from .spool import SpooledOutput as _Output
-from .pool import (
+from .inputs import (
     _prepare,
-    _run_jobs,
     find_part_files,
     make_jobs,
     walk_part_files,
 )
+from .pool import _run_jobs
 
 __all__ = ["BatchRun", "run_batch", "summary_lines"]
 

@@ -148,7 +148,7 @@ class Spool:
         ----------
         found : iterable of tuple of (str, str)
             ``(absolute path, path)`` pairs, as
-            :func:`~feeder_opt.batch.pool.walk_part_files` yields them.
+            :func:`~feeder_opt.batch.inputs.walk_part_files` yields them.
 
         Returns
         -------

@@ -139,7 +139,7 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
     error, 130 interrupted.
     """
     from ..batch import run_batch, summary_lines  # the pool only when a batch runs
-    from ..batch.pool import walk_part_files
+    from ..batch.inputs import walk_part_files
     from ..batch.dask_pool import LOCAL, dask_client
 
     if resume and out is None:
