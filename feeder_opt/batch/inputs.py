@@ -4,8 +4,10 @@
 yields them one at a time, for the spool); ``_prepare`` checks a batch's arguments (the
 number of workers, the exit models, ``symmetry_tol``, the report folder) into its
 settings; :func:`make_jobs` makes one job per (part, exit model), each naming its report
-file (:func:`report_names`) when the batch writes reports. Nothing here starts a
-process: the pool that runs the jobs is :mod:`feeder_opt.batch.pool`.
+file (:func:`report_names`) when the batch writes reports, and :class:`SpooledJobs`
+makes the same jobs (without reports) one at a time from the part files stored in a
+batch's spool. Nothing here starts a process: the pool that runs the jobs is
+:mod:`feeder_opt.batch.pool`.
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ import hashlib
 import os
 import re
 from collections import Counter
+from collections.abc import Iterator
+from typing import TYPE_CHECKING
 
 from ..errors import InvalidArgumentError
 from ..geometry.polygon import Part, check_symmetry_tol
@@ -22,8 +26,11 @@ from ..mechanics.exits import EXIT_MODELS
 from ..search.model import FeederModel
 from .jobs import _Job, _Settings
 
-__all__ = ["default_workers", "find_part_files", "make_jobs", "prepare_report_folder", "report_names",
-           "walk_part_files"]
+if TYPE_CHECKING:
+    from .spool import Spool
+
+__all__ = ["SpooledJobs", "default_workers", "find_part_files", "make_jobs", "prepare_report_folder",
+           "report_names", "walk_part_files"]
 
 
 def _path_key(path: str):
@@ -216,3 +223,30 @@ def make_jobs(items, exits, reports: bool) -> list[_Job]:
     names = report_names(items) if reports else None
     return [_Job(i, item, e, f"{names[i]}-{e}.html" if names else None)
             for i, item in enumerate(items) for e in exits]
+
+
+class SpooledJobs:
+    """The jobs of a spool's part files, (file, exit model) in the order of ``make_jobs``, made when iterated.
+
+    Without reports only: a job then names no report file.
+
+    Parameters
+    ----------
+    spool : Spool
+        Holding the part files (:meth:`~feeder_opt.batch.spool.Spool.add_files`).
+    n_files : int
+        How many files it holds.
+    exits : tuple of str
+        The exit models, each file's jobs in this order.
+    """
+
+    def __init__(self, spool: Spool, n_files: int, exits: tuple) -> None:
+        self.spool, self.n_files, self.exits = spool, n_files, exits
+
+    def __len__(self) -> int:
+        return self.n_files * len(self.exits)
+
+    def __iter__(self) -> Iterator[_Job]:
+        for i, path in enumerate(self.spool.files()):
+            for exit in self.exits:
+                yield _Job(i, path, exit)

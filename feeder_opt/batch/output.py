@@ -26,9 +26,10 @@ from .jobs import (
     STATUSES,
     _MODEL_COLUMNS,
 )
-from .spool import Spool, SpooledJobs
-from .spool import SpooledOutput as _Output
+from .checkpoint import SpooledOutput as _Output
+from .spool import Spool
 from .inputs import (
+    SpooledJobs,
     _prepare,
     find_part_files,
     make_jobs,

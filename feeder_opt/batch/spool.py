@@ -14,7 +14,7 @@ The spool is a file in the temporary folder (:func:`tempfile.gettempdir`,
 open (no journal: nothing else is written beside it), so its space is freed
 when the :class:`Spool` is closed or collected, or the process ends in any way (its :class:`SpooledEntries` keep it
 alive for the closing summary). It is scratch: the output file is the durable
-copy (see :mod:`feeder_opt.batch.output` for how often it is rewritten).
+copy (see :mod:`feeder_opt.batch.checkpoint` for how often it is rewritten).
 
 >>> s = Spool()
 >>> s.add_keys([("a.json", "band"), ("b.json", "band")])
@@ -35,12 +35,11 @@ import os
 import shutil
 import sqlite3
 import tempfile
-import time
 import weakref
 from collections.abc import Iterable, Iterator, Sequence
 
-from ..io.atomic import write_chunks_atomic
-from .jobs import CSV_COLUMNS, _Job
+from .checkpoint import SpooledOutput
+from .inputs import SpooledJobs
 
 __all__ = ["Spool", "SpooledEntries", "SpooledJobs", "SpooledOutput", "CHUNK_BYTES"]
 
@@ -367,113 +366,3 @@ class SpooledEntries(Sequence):
         """
         sql = "SELECT COUNT(DISTINCT source) FROM rec WHERE pos < ?"
         return self.spool.db.execute(sql, (self.n,)).fetchone()[0]
-
-
-class SpooledOutput:
-    """The output file ``out`` (``fmt`` jsonl or csv), or ordered lines on ``stream``, from a :class:`Spool`.
-
-    ``add(pos, entry)`` takes an ``_Entry`` of :mod:`feeder_opt.batch.output`.
-    The file is rewritten atomically from the spool (streamed, never held in
-    memory) at once, then as results arrive but at most once per
-    ``max(every, 10 x the last rewrite's duration)`` seconds, so rewriting
-    takes at most about a tenth of the run whatever the catalogue's size, and
-    at the end.
-
-    Parameters
-    ----------
-    spool : Spool
-        Where the records are kept.
-    n : int
-        This run's (part, exit model) keys, positions ``0 .. n - 1``.
-    out : str or None
-        The output file; None streams JSON lines to ``stream`` in position order.
-    fmt : str
-        ``jsonl`` or ``csv`` (a CSV file starts with its header).
-    stream : file
-        A text stream, used only without ``out``.
-    every : float
-        The least time between two rewrites of ``out``, in seconds.
-    """
-
-    def __init__(self, spool: Spool, n: int, out: str | None, fmt: str, stream, every: float) -> None:
-        self.spool, self.n, self.out, self.fmt, self.stream = spool, n, out, fmt, stream
-        self.every, self.last, self.cost, self.next = every, time.monotonic(), 0.0, 0
-
-    def add(self, pos: int, entry) -> None:
-        """Spool ``entry`` at ``pos``; then stream what is now in order, or rewrite ``out`` when it is time.
-
-        Parameters
-        ----------
-        pos : int
-            The record's position in the output file.
-        entry : _Entry
-            The record's output line and what the summary needs.
-
-        Returns
-        -------
-        None
-            The record is spooled; the lines now in order are on ``stream``, or
-            ``out`` was rewritten if it was time.
-
-        Raises
-        ------
-        OutputError
-            It was time to rewrite ``out`` and it cannot be written.
-        """
-        self.spool.add(pos, entry.source, entry.exit, entry.status, entry.n_fences, entry.seconds, entry.line,
-                       entry.row)
-        if self.out is None:
-            while self.next < self.n and (line := self.spool.line(self.next)) is not None:
-                self.stream.write(line.decode("utf-8"))
-                self.next += 1
-            self.stream.flush()
-        elif time.monotonic() - self.last >= max(self.every, 10 * self.cost):
-            self.write()
-
-    def write(self) -> None:
-        """Rewrite ``out`` from the spool now (nothing without ``out``).
-
-        Returns
-        -------
-        None
-            ``out`` holds every spooled record, in position order.
-
-        Raises
-        ------
-        OutputError
-            ``out`` cannot be written (:func:`~feeder_opt.io.atomic.write_chunks_atomic`).
-        """
-        if self.out is None:
-            return
-        t0 = time.monotonic()
-        head = ",".join(CSV_COLUMNS) + "\n" if self.fmt == "csv" else ""
-        write_chunks_atomic(self.out, self.spool.chunks(head.encode("utf-8")))
-        self.last = time.monotonic()
-        self.cost = self.last - t0
-
-
-class SpooledJobs:
-    """The jobs of a spool's part files, (file, exit model) in the order of ``make_jobs``, made when iterated.
-
-    Without reports only: a job then names no report file.
-
-    Parameters
-    ----------
-    spool : Spool
-        Holding the part files (:meth:`Spool.add_files`).
-    n_files : int
-        How many files it holds.
-    exits : tuple of str
-        The exit models, each file's jobs in this order.
-    """
-
-    def __init__(self, spool: Spool, n_files: int, exits: tuple) -> None:
-        self.spool, self.n_files, self.exits = spool, n_files, exits
-
-    def __len__(self) -> int:
-        return self.n_files * len(self.exits)
-
-    def __iter__(self) -> Iterator[_Job]:
-        for i, path in enumerate(self.spool.files()):
-            for exit in self.exits:
-                yield _Job(i, path, exit)
