@@ -48,7 +48,8 @@ DOCUMENTED = ["feeder_opt", "feeder_opt.analysis", "feeder_opt.arrays", "feeder_
               "feeder_opt.simulate.trial", "feeder_opt.textfmt", "feeder_opt.validate", "feeder_opt.batch",
               "feeder_opt.batch.alarm", "feeder_opt.batch.checkpoint", "feeder_opt.batch.dask_pool",
               "feeder_opt.batch.inputs", "feeder_opt.batch.jobs", "feeder_opt.batch.lifeline",
-              "feeder_opt.batch.output", "feeder_opt.batch.pool", "feeder_opt.batch.spool"]
+              "feeder_opt.batch.output", "feeder_opt.batch.pool", "feeder_opt.batch.records",
+              "feeder_opt.batch.spool"]
 NOT_YET: set[str] = set()  # public functions not yet held to the docstring check (none left)
 
 

@@ -26,7 +26,7 @@ __all__ = ["SpooledOutput"]
 class SpooledOutput:
     """The output file ``out`` (``fmt`` jsonl or csv), or ordered lines on ``stream``, from a :class:`Spool`.
 
-    ``add(pos, entry)`` takes an ``_Entry`` of :mod:`feeder_opt.batch.output`.
+    ``add(pos, entry)`` takes an ``_Entry`` of :mod:`feeder_opt.batch.records`.
     The file is rewritten atomically from the spool (streamed, never held in
     memory) at once, then as results arrive but at most once per
     ``max(every, 10 x the last rewrite's duration)`` seconds, so rewriting

@@ -40,6 +40,7 @@ from collections.abc import Iterable, Iterator, Sequence
 
 from .checkpoint import SpooledOutput
 from .inputs import SpooledJobs
+from .records import _Entry
 
 __all__ = ["Spool", "SpooledEntries", "SpooledJobs", "SpooledOutput", "CHUNK_BYTES"]
 
@@ -309,7 +310,7 @@ class Spool:
 class SpooledEntries(Sequence):
     """The records of a run's own parts in file order, read from the spool when asked for.
 
-    Each item is an ``_Entry`` of :mod:`feeder_opt.batch.output`, built anew at
+    Each item is an ``_Entry`` of :mod:`feeder_opt.batch.records`, built anew at
     each access. Holding this object keeps the spool.
 
     Parameters
@@ -328,8 +329,6 @@ class SpooledEntries(Sequence):
         return self._len
 
     def _select(self, tail: str, args: tuple) -> Iterator:
-        from .output import _Entry
-
         sql = f"SELECT source, exit, status, n_fences, seconds, line, row FROM rec WHERE pos < ? ORDER BY pos {tail}"
         for source, exit, status, n_fences, seconds, line, row in self.spool.db.execute(sql, (self.n, *args)):
             yield _Entry(_s(source), exit, status, n_fences, seconds, line.decode("utf-8"), json.loads(row))
