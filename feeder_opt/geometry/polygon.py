@@ -1,5 +1,10 @@
 """The part: a simple polygon with a centre of mass, its convex hull and symmetry.
 
+:class:`Part` and :func:`make_part` are here, with the hull seen from the centre of mass
+(:class:`HullGeometry`). Checking an outline and taking its hull is in
+:mod:`feeder_opt.geometry.outline`, finding the symmetry orders in
+:mod:`feeder_opt.geometry.symmetry` (its public names are imported here too).
+
 Examples
 --------
 >>> p = make_part([[0, 0], [2, 0], [2, 1], [0, 1]], name="rect")
@@ -10,53 +15,24 @@ Examples
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 import shapely
 from shapely.geometry import LinearRing, Point, Polygon
-from shapely.validation import explain_validity
 
 from ..constants import tol
-from ..errors import InvalidArgumentError, InvalidPartError
 from ..arrays import readonly
 from .angles import angle_of, wrap180, wrap360
-from .coords import as_coordinates as _as_coordinates, check_scale as _check_scale
+from .coords import as_coordinates as _as_coordinates
+from .outline import (clean_ring as _clean_ring, convex_hull as _convex_hull, part_error as _fail,
+                      validity_problem as _validity_problem)
+from .symmetry import (MAX_SYMMETRY_TOL, check_symmetry_tol, hull_symmetry as _hull_symmetry, near_symmetry,
+                       part_symmetry as _part_symmetry)
 
 __all__ = ["Part", "HullGeometry", "make_part", "hull_geometry", "normal_asymmetry_deg", "near_symmetry",
            "check_symmetry_tol", "MAX_SYMMETRY_TOL"]
-
-MAX_SYMMETRY_TOL = 0.01  # a looser "symmetry" would symmetrise a part that is visibly not
-
-
-def check_symmetry_tol(value: float | None) -> float:
-    """``value`` as the relative symmetry tolerance (``None``: docs/model.md's 1e-9).
-
-    Parameters
-    ----------
-    value : float or None
-        The tolerance asked for.
-
-    Returns
-    -------
-    float
-        The tolerance to use.
-
-    Raises
-    ------
-    InvalidArgumentError
-        (a ``ValueError``) It is not a number in ``(0, MAX_SYMMETRY_TOL]``.
-    ArgumentTypeError
-        It is not a real number.
-    """
-    from ..validate import number
-
-    rel = tol.symmetry_rel if value is None else number(value, "symmetry_tol")
-    if not 0 < rel <= MAX_SYMMETRY_TOL:
-        raise InvalidArgumentError(f"symmetry tolerance must be in (0, {MAX_SYMMETRY_TOL:g}], got {value!r}")
-    return rel
 
 
 @dataclass(frozen=True, eq=False)
@@ -264,145 +240,6 @@ def hull_geometry(part: Part) -> HullGeometry:
 
 
 # ----------------------------------------------------------------------------- construction
-
-
-def _fail(label: str, problem: str) -> InvalidPartError:
-    return InvalidPartError(f"{label}: {problem}")
-
-
-def _clean_ring(ring, label: str, what: str) -> np.ndarray:
-    a = _as_coordinates(ring, label, what)
-    if a.size == 0:
-        raise _fail(label, f"{what} has 0 distinct vertices, needs at least 3")
-    if a.ndim != 2 or a.shape[1] != 2:
-        raise _fail(label, f"{what} must be a list of [x, y] pairs")
-    bad = ~np.isfinite(a).all(axis=1)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        raise _fail(label, f"{what} vertex {i} has a non-finite coordinate")
-    _check_scale(a, label, what)
-    size = float(np.ptp(a, axis=0).max()) or 1.0
-    eps = tol.duplicate_rel * size
-    keep = np.ones(len(a), dtype=bool)
-    step = np.hypot(*(a - np.roll(a, 1, axis=0)).T)
-    keep &= step > eps  # drops consecutive duplicates and a repeated closing vertex
-    if not keep.any():
-        keep[0] = True
-    distinct = len(np.unique(a, axis=0))
-    a = a[keep]
-    if len(np.unique(a, axis=0)) < 3:
-        if distinct >= 3:  # real vertices merged: the outline is thinner than the duplicate tolerance
-            raise _fail(label, f"{what} is too thin: its vertices are within {tol.duplicate_rel:g} x its size "
-                               f"({size:.3g}) of each other, which is below feeder-opt's resolution, leaving "
-                               f"{len(np.unique(a, axis=0))} distinct vertices")
-        raise _fail(label, f"{what} has {len(np.unique(a, axis=0))} distinct vertices, needs at least 3")
-    return a
-
-
-def _validity_problem(poly: Polygon, what: str = "outline") -> str:
-    why = explain_validity(poly)
-    m = re.search(r"\[([-\d.eE+]+) ([-\d.eE+]+)\]", why)
-    where = f" near ({float(m.group(1)):.6g}, {float(m.group(2)):.6g})" if m else ""
-    if what == "holes" and "Self-intersection" in why:  # the rings are simple on their own
-        return f"a hole touches or crosses the outline or another hole{where}"
-    if "Self-intersection" in why or "Ring Self-intersection" in why:
-        return f"{what} intersects itself{where}"
-    if "Too few points" in why:
-        return "outline has too few distinct points"
-    if "Hole lies outside shell" in why:
-        return f"a hole lies outside the outline{where}"
-    if "Interior is disconnected" in why or "Nested" in why or "Self" in why:
-        return f"a hole touches or crosses the outline or another hole{where}"
-    return f"invalid outline ({why})"
-
-
-def _convex_hull(poly: Polygon) -> np.ndarray:
-    hull = poly.convex_hull
-    assert isinstance(hull, Polygon)  # the outline was checked to have an area
-    pts = np.asarray(hull.exterior.coords)[:-1]
-    if not LinearRing(pts).is_ccw:
-        pts = pts[::-1]
-    # drop collinear points (exterior angle below tolerance)
-    changed = True
-    while changed and len(pts) > 3:
-        e = np.roll(pts, -1, axis=0) - pts
-        ang = np.degrees(np.arctan2(e[:, 1], e[:, 0]))
-        turn = wrap360(ang - np.roll(ang, 1))  # exterior angle at each vertex
-        keep = (turn > tol.collinear_deg) & (turn < 360 - tol.collinear_deg)
-        changed = not keep.all()
-        pts = pts[keep]
-    return pts
-
-
-def _rot(q: np.ndarray, deg_: float) -> np.ndarray:
-    c, s = math.cos(math.radians(deg_)), math.sin(math.radians(deg_))
-    return q @ np.array([[c, s], [-s, c]])
-
-
-def _rotation_deviation(q: np.ndarray, s: int) -> float:
-    """Largest distance of a hull vertex (about the centre of mass) from its ``360/s`` turn's image, / radius."""
-    scale = float(np.hypot(q[:, 0], q[:, 1]).max())
-    return float(np.abs(_rot(q, 360.0 / s) - np.roll(q, -(len(q) // s), axis=0)).max()) / scale
-
-
-def _hull_symmetry(q: np.ndarray, rel: float) -> int:
-    m = len(q)
-    return next((s for s in range(m, 1, -1) if m % s == 0 and _rotation_deviation(q, s) <= rel), 1)
-
-
-def near_symmetry(part: Part, within: float = 1e-4) -> tuple[int, float, float] | None:
-    """A higher hull symmetry the part *nearly* has: ``(order, deviation, suggested symmetry_tol)``.
-
-    ``deviation`` is the largest vertex distance from a rotated vertex, as a
-    fraction of the radius; only orders above ``part.symmetry`` with a
-    deviation up to ``within`` count (the largest such order wins). ``None``
-    when there is none. The suggestion is the next power of ten above the
-    deviation. (Hulls of more than 2 000 vertices are not searched.)
-
-    Parameters
-    ----------
-    part : Part
-        The part.
-    within : float
-        The largest deviation (fraction of the radius) that counts as nearly symmetric.
-
-    Returns
-    -------
-    tuple of (int, float, float) or None
-        ``(order, deviation, suggested symmetry_tol)``.
-
-    Examples
-    --------
-    >>> hexagon = [[9.6593, 2.5882], [2.5882, 9.6593], [-7.0711, 7.0711],
-    ...            [-9.6593, -2.5882], [-2.5882, -9.6593], [7.0711, -7.0711]]
-    >>> part = make_part(hexagon)
-    >>> order, dev, suggestion = near_symmetry(part)
-    >>> part.symmetry, order, suggestion, make_part(hexagon, symmetry_tol=suggestion).symmetry
-    (2, 6, 1e-06, 6)
-    """
-    q = np.asarray(part.hull, dtype=float) - part.com
-    m = len(q)
-    if m > 2000:
-        return None
-    for s in range(m, part.symmetry, -1):
-        if m % s or s % part.symmetry:
-            continue
-        dev = _rotation_deviation(q, s)
-        if dev <= within:
-            suggestion = 10.0 ** math.ceil(math.log10(dev * 1.0001)) if dev > 0 else tol.symmetry_rel
-            return s, dev, min(suggestion, MAX_SYMMETRY_TOL)
-    return None
-
-
-def _part_symmetry(poly: Polygon, com: np.ndarray, s: int, scale: float, rel: float) -> int:
-    rel = max(rel, 1e3 * tol.symmetry_rel)  # GEOS rotates in floating point: 1e3 x docs/model.md's margin at least
-    for sp in range(s, 1, -1):
-        if s % sp:
-            continue
-        rotated = shapely.affinity.rotate(poly, 360.0 / sp, origin=tuple(com))
-        if shapely.hausdorff_distance(rotated.boundary, poly.boundary) <= rel * scale:
-            return sp
-    return 1
 
 
 def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = "mm",
