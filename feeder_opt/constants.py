@@ -70,6 +70,10 @@ class Tolerances:
     tie_m : float
         Simulation: fence segments within this many metres of the nearest one
         are re-measured exactly (near ties of the vectorised first pass).
+    tight_margin_deg : float
+        A design whose fences may all be off by less than this at once gets a
+        note (:func:`feeder_opt.design_notes.margin_notes`): about what a fence is
+        mounted to, and what a ``belt`` exit is good to in MuJoCo (README, "Simulate").
     """
 
     angle_deg: float = 1e-9
@@ -93,6 +97,7 @@ class Tolerances:
     sample_inside_rel: float = 1e-7
     foot_grow_rel: float = 1e-9
     tie_m: float = 1e-9
+    tight_margin_deg: float = 1.0
 
 
 tol = Tolerances()

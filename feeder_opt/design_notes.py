@@ -32,9 +32,10 @@ import math
 import numpy as np
 
 from .analysis import _knife_edges, part_notes
+from .constants import tol
 from .mechanics.push import nominal_push_function, side_name
 
-__all__ = ["design_notes", "knife_edge_notes", "tolerance_notes", "depends_on_knife_edge"]
+__all__ = ["design_notes", "knife_edge_notes", "tolerance_notes", "margin_notes", "depends_on_knife_edge"]
 
 
 def _affected_edges(pf, hull_edge: int, eta: float) -> set[int]:
@@ -147,7 +148,42 @@ def design_notes(design) -> list[str]:
     list of str
         The notes, one sentence each.
     """
-    return part_notes(design.part) + knife_edge_notes(design) + tolerance_notes(design) + continuous_notes(design)
+    return (part_notes(design.part) + knife_edge_notes(design) + tolerance_notes(design) + margin_notes(design)
+            + continuous_notes(design))
+
+
+def margin_notes(design) -> list[str]:
+    """For a design whose angles were not tuned: one sentence when its fences leave little margin.
+
+    The margin is :func:`~feeder_opt.robust_polytope.design_margins` (how far
+    every fence may be off at once, no friction or centre-of-mass uncertainty);
+    "little" is below ``tol.tight_margin_deg``. A tuned design (``--robust``)
+    reports its margin itself, and one whose angles break their own class (an
+    uncertified design) or whose stable edges can flip gets no such note.
+
+    Parameters
+    ----------
+    design : FeederDesign
+        Any design.
+
+    Returns
+    -------
+    list of str
+        One sentence naming the margin and the tightest fence, or none.
+    """
+    if not design.feasible or not design.certified or any(f.margin_deg is not None for f in design.fences):
+        return []
+    from .robust_polytope import class_polytope, design_margins
+
+    if class_polytope(design).not_robust:
+        return []
+    t, per = design_margins(design)
+    if not 0.0 <= t < tol.tight_margin_deg:
+        return []
+    j = int(np.argmin(per))
+    return [f"the angles leave little margin: the design holds while every fence is within {t:.2f} degrees of "
+            f"its angle (fence {j + 1} alone: {per[j]:.2f}); --robust tunes the angles inside their class, "
+            f"--min-margin DEG asks for a margin, with more fences where it must"]
 
 
 def continuous_notes(design) -> list[str]:

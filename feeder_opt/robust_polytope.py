@@ -43,7 +43,7 @@ from .mechanics.push import friction_angle, push_function
 from .search.design import FeederDesign
 from .search.verify import edge_sets
 
-__all__ = ["Uncertainty", "ClassPolytope", "cell_key", "class_polytope"]
+__all__ = ["Uncertainty", "ClassPolytope", "cell_key", "class_polytope", "design_margins"]
 
 
 @dataclass(frozen=True)
@@ -311,3 +311,35 @@ def _margins(P: ClassPolytope, x: np.ndarray):
         per.append(float((slack[nz] / col[nz]).min()))
     return t_all, per
 
+
+def design_margins(design: FeederDesign, unc: Uncertainty | None = None) -> tuple[float, list[float]]:
+    """How far the fences of ``design`` may be off at the angles it has: all at once, and each alone.
+
+    No tuning (and no cvxpy): the slack of every row of :func:`class_polytope`
+    at the design's own magnitudes, so for a design straight from the grid it is
+    the grid's margin (``RobustResult.grid_margin_deg`` for the same uncertainty).
+
+    Parameters
+    ----------
+    design : FeederDesign
+        A feasible design.
+    unc : Uncertainty, optional
+        What the margin must hold under (default: none).
+
+    Returns
+    -------
+    tuple
+        ``(t, per_fence)`` in degrees: every fence may be off by up to ``t`` at once,
+        fence ``j`` alone by up to ``per_fence[j]``; negative when the angles themselves
+        break a row (outside their class, as an uncertified design's are).
+
+    Examples
+    --------
+    >>> from feeder_opt.geometry.polygon import make_part
+    >>> from feeder_opt.search import FeederModel, shortest_feeder
+    >>> rect = make_part([[0, 0], [2, 0], [2, 1], [0, 1]])
+    >>> t, per = design_margins(shortest_feeder(rect, FeederModel(exit="belt")))
+    >>> round(t, 3), [round(p, 3) for p in per]
+    (10.134, [20.0, 10.134])
+    """
+    return _margins(class_polytope(design, unc), np.abs(np.asarray(design.angles, dtype=float)))

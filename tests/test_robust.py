@@ -726,3 +726,87 @@ def test_design_robust_on_the_command_line_prints_the_tolerances_and_fills_the_j
     assert f"every fence may be off by {rob['margin_deg']:.3f} deg at once (the grid design {grid}: " in r.output
     r = CliRunner().invoke(main, ["design", str(part), "--robust", "--friction-range", "0.4:0.3"])
     assert r.exit_code == 2 and "is not a valid friction range" in r.stderr
+
+
+# ----------------------------------------------------------------- the margin of an untuned design, and its note
+
+
+@functools.lru_cache(maxsize=None)
+def _belt_design(name: str):
+    from feeder_opt import FeederModel, shortest_feeder
+
+    return shortest_feeder(read_part(Path(__file__).parent.parent / "models" / f"{name}.json"), FeederModel(exit="belt"))
+
+
+def _holds(design, shift) -> bool:
+    """Independent of the polytope: dense verification of the design with every fence turned by ``shift``."""
+    from feeder_opt.search.verify import verify_design
+
+    g = np.asarray(design.angles, dtype=float)
+    try:
+        return len(verify_design(design.part, design.model.friction, design.model.exit, g + np.sign(g) * shift)) == 1
+    except VerificationError:
+        return False
+
+
+@pytest.mark.parametrize("name", ["pentagon", "trapezoid", "quadrilateral", "offset-com"])
+def test_an_untuned_design_holds_at_every_corner_of_its_margin(name):
+    import itertools
+
+    from feeder_opt.robust_polytope import design_margins
+
+    design = _belt_design(name)
+    t, per = design_margins(design)
+    assert 0 < t <= min(per)
+    k = len(design.angles)
+    assert all(_holds(design, 0.98 * t * np.array(s)) for s in itertools.product((-1.0, 1.0), repeat=k))
+    for j in range(k):  # each fence alone, both ways, up to the nearer of its margin and the allowed range's
+        reach = min(per[j], 89.0 - abs(design.angles[j]))
+        assert all(_holds(design, s * 0.98 * reach * np.eye(k)[j]) for s in (-1.0, 1.0)), j
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(-0.98, 0.98), min_size=6, max_size=6))
+def test_an_untuned_design_holds_anywhere_inside_its_margin(u):
+    from feeder_opt.robust_polytope import design_margins
+
+    design = _belt_design("pentagon")
+    t, _ = design_margins(design)
+    assert _holds(design, t * np.array(u))
+
+
+def test_the_pentagons_margins_are_tight_and_its_note_names_them():
+    """Past its own margin each tight fence breaks the design one way (what MuJoCo showed at fence 6)."""
+    from feeder_opt.design_notes import design_notes, margin_notes
+    from feeder_opt.robust_polytope import design_margins
+
+    design = _belt_design("pentagon")
+    t, per = design_margins(design)
+    assert round(t, 2) == 0.05 and [round(p, 2) for p in per][5] == 0.62
+    for j in (1, 2, 3, 5):
+        e = np.eye(6)[j]
+        assert _holds(design, -1.5 * per[j] * e) != _holds(design, 1.5 * per[j] * e), j
+    (note,) = margin_notes(design)
+    assert "within 0.05 degrees" in note and "(fence 2 alone: 0.05)" in note and note in design_notes(design)
+    assert margin_notes(_belt_design("rectangle-2x1")) == []  # 10.1 degrees: nothing to say
+    tuned = dataclasses.replace(design, fences=tuple(dataclasses.replace(f, margin_deg=0.05) for f in design.fences))
+    assert margin_notes(tuned) == []  # a tuned design reports its margin itself
+    assert margin_notes(dataclasses.replace(design, certified=False)) == []
+
+
+def test_the_margin_note_reaches_the_cli_the_json_and_the_report(tmp_path):
+    from click.testing import CliRunner
+
+    from feeder_opt.cli import main
+
+    models = Path(__file__).parent.parent / "models"
+    out, rep = tmp_path / "d.json", tmp_path / "r.html"
+    res = CliRunner().invoke(main, ["design", str(models / "pentagon.json"), "--exit", "belt", "--json", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "note: the angles leave little margin: the design holds while every fence is within 0.05 degrees" in res.output
+    notes = __import__("json").loads(out.read_text())["notes"]
+    assert any("within 0.05 degrees" in n for n in notes)
+    assert CliRunner().invoke(main, ["report", str(out), "--out", str(rep)]).exit_code == 0
+    assert "within 0.05 degrees" in rep.read_text(encoding="utf-8")
+    robust = CliRunner().invoke(main, ["design", str(models / "pentagon.json"), "--exit", "belt", "--robust"])
+    assert "leave little margin" not in robust.output  # --robust prints the grid design's margin itself

@@ -160,7 +160,7 @@ def test_quadrilateral_designs_hold_for_hundreds_of_outlines(exit, D):
     d = shortest_feeder(read_part(QUAD), FeederModel(exit=exit, outline_tol=D, **KNIFE))
     assert d.feasible and d.final_edge != 0  # it does not end on the knife edge
     assert check_as_made(d, 300, np.random.default_rng(11)) == 300
-    assert design_notes(d) and "designed for the part as made" in design_notes(d)[-1]
+    assert any("designed for the part as made" in n for n in design_notes(d))
     assert knife_edge_notes(d) == []
 
 

@@ -13,7 +13,7 @@ from rich.console import Console
 from rich.table import Table
 
 from ..analysis import part_notes
-from ..design_notes import knife_edge_notes, tolerance_notes
+from ..design_notes import knife_edge_notes, margin_notes, tolerance_notes
 from ..design_one import design_part
 from ..io.design_json import design_to_json
 from ..io.jsonout import write_json_atomic
@@ -103,8 +103,8 @@ def render_design(design, console: Console, robust=None, n_designs=None, capped=
                       f"the feeder delivers {p.symmetry // p.part_symmetry} poses a robot can tell apart")
     for note in part_notes(p):
         console.print(f"note: {note} (a shorter feeder may exist)")
-    for note in knife_edge_notes(design) + tolerance_notes(design):
-        console.print(f"note: {note}")
+    for note in knife_edge_notes(design) + tolerance_notes(design) + (margin_notes(design) if robust is None else []):
+        console.print(f"note: {note}")  # with --robust its own lines give the grid design's margin
     if robust is not None:
         from ..robust_text import robust_lines
 

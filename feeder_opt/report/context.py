@@ -22,7 +22,7 @@ import re
 from ..constants import tol
 from ..geometry.angles import wrap360
 from ..analysis import part_notes
-from ..design_notes import continuous_notes, knife_edge_notes, tolerance_notes
+from ..design_notes import continuous_notes, knife_edge_notes, margin_notes, tolerance_notes
 from ..mechanics.exits import EXIT_NAMES
 from ..mechanics.push import friction_angle, push_function
 from ..search.design import other_exit_results
@@ -101,7 +101,7 @@ def _part_info(design, pfs) -> dict:
             "" if p.symmetry_tol == tol.symmetry_rel else
             f" (found with --symmetry-tol {p.symmetry_tol:g}; the hull is symmetrised)"),
         "stable_left": sides["left"], "stable_right": sides["right"], "poses": poses,
-        "notes": part_notes(p) + tolerance_notes(design) + continuous_notes(design),
+        "notes": part_notes(p) + tolerance_notes(design) + margin_notes(design) + continuous_notes(design),
     }
 
 
