@@ -244,7 +244,7 @@ class SymbolicProduct:
     def __eq__(self, other):
         if not isinstance(other, SymbolicProduct):
             return NotImplemented
-        return (len(self.maps) == len(other.maps) and all(a == b for a, b in zip(self.maps, other.maps))
+        return (len(self.maps) == len(other.maps) and all(a == b for a, b in zip(self.maps, other.maps, strict=True))
                 and self.codes == other.codes)
 
     __hash__ = None  # type: ignore[assignment]
@@ -294,7 +294,7 @@ def symbolic_product(maps, *, tolerance: float = tol.angle_deg) -> SymbolicProdu
     """
     maps = _check_maps(maps)
     codes = tuple(frozenset([j]) for j in range(maps[0].n_bands))
-    for prev, nxt in zip(maps, maps[1:]):
+    for prev, nxt in zip(maps, maps[1:], strict=False):
         step = code_sets(nxt, prev, tolerance=tolerance)
         codes = tuple(frozenset().union(*(codes[k] for k in c)) for c in step)
     return SymbolicProduct(maps, codes)

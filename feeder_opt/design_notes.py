@@ -65,7 +65,7 @@ def depends_on_knife_edge(design) -> list:
     part, mu = design.part, design.model.friction
     found: list = []
     for side in (-1, 1):
-        sets = [set(s) for g, s in zip(design.angles, design.edge_sets) if (g > 0) == (side > 0)]
+        sets = [set(s) for g, s in zip(design.angles, design.edge_sets, strict=True) if (g > 0) == (side > 0)]
         if not sets:
             continue
         pf = nominal_push_function(part, side, mu)

@@ -161,9 +161,9 @@ def _unclean_exits(design) -> tuple:
     """(fence number, hull edges of ``S_i`` whose exit from fence ``i`` is unclean), for every fence."""
     part, mu = design.part, design.model.friction
     out = []
-    for i, (f, edges) in enumerate(zip(design.fences, design.edge_sets)):
+    for i, (f, edges) in enumerate(zip(design.fences, design.edge_sets, strict=True)):
         pf = push_function(part, 1 if f.angle > 0 else -1, mu)
-        ok = dict(zip(pf.edges.tolist(), clean_exit(part, pf, f.angle).tolist()))
+        ok = dict(zip(pf.edges.tolist(), clean_exit(part, pf, f.angle).tolist(), strict=True))
         bad = tuple(int(e) for e in edges if not ok[e])
         if bad:
             out.append((i + 1, bad))

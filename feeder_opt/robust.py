@@ -172,7 +172,7 @@ def _verify_robust(design: FeederDesign, margin: float, unc: Uncertainty, rng) -
                                                  source=part.source, symmetry_tol=part.symmetry_tol)
         for mu in mus:
             for d in shifts:
-                fences = [float(g + s) for g, s in zip(x, d)]
+                fences = [float(g + s) for g, s in zip(x, d, strict=True)]
                 try:
                     verify_design(p, mu, model.exit, fences, period=period, period_tol=period_tol)
                 except VerificationError as e:
@@ -227,7 +227,7 @@ def tune_robustness(design: FeederDesign, uncertainty: Uncertainty | None = None
         return RobustResult("infeasible", design, None, grid_t, solver=solver, solver_stats=info,
                             message="no fence angles keep this design's classes under the uncertainty",
                             uncertainty=unc)
-    signed = [float(s * v) for s, v in zip(P.sides, xv)]
+    signed = [float(s * v) for s, v in zip(P.sides, xv, strict=True)]
     tuned = design_from_fences(design.part, design.model, signed, states=design.states,
                                expanded=design.expanded, seconds=design.seconds, search=design.search)
     tuned = _with_margins(tuned, t)

@@ -194,7 +194,7 @@ def report_names(items) -> list[str]:
              else _safe_name(x.name) for x in items]
     count = Counter(stems)
     out = []
-    for i, (x, stem) in enumerate(zip(items, stems)):
+    for i, (x, stem) in enumerate(zip(items, stems, strict=True)):
         if count[stem] > 1:
             key = os.path.normpath(x) if not isinstance(x, Part) else f"{i}:{x.label}"
             stem = f"{stem}-{hashlib.sha1(key.encode('utf-8')).hexdigest()[:8]}"

@@ -278,7 +278,8 @@ def _histogram(entries, exits) -> list[str]:
     head = ["exit", *(str(c) for c in cols)]
     rows = [[e, *map(str, row)] for e, row in hist]
     widths = [max(len(r[i]) for r in [head, *rows]) for i in range(len(head))]
-    fmt = lambda r: "  " + "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths)))  # noqa: E731
+    fmt = lambda r: "  " + "  ".join(c.ljust(w) if i == 0 else c.rjust(w)  # noqa: E731
+                                     for i, (c, w) in enumerate(zip(r, widths, strict=True)))
     return ["parts by number of fences:", fmt(head), *map(fmt, rows)]
 
 

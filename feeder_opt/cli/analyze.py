@@ -63,7 +63,7 @@ def _side_table(a: PartAnalysis, sa) -> Table:
     t.add_column("stable edge normal", justify="right")
     t.add_column("hull edge", justify="right")
     t.add_column("clean band exit at |gamma| >=", justify="right")
-    rows = list(zip(sa.stable_edges_deg, sa.hull_edges, sa.clean_exit_deg))
+    rows = list(zip(sa.stable_edges_deg, sa.hull_edges, sa.clean_exit_deg, strict=True))
     for e, h, c in rows[:_MAX_ROWS]:
         t.add_row(_deg(e), str(h), _deg(c))
     if len(rows) > _MAX_ROWS:

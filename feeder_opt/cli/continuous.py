@@ -78,7 +78,7 @@ def with_continuous(obj: dict, r) -> dict:
     from ..search.continuous import continuous_json
 
     fences = []
-    for fence, (lo, hi), ends in zip(obj["fences"], r.intervals, r.interval_open):
+    for fence, (lo, hi), ends in zip(obj["fences"], r.intervals, r.interval_open, strict=True):
         sign = 1.0 if fence["angle_deg"] > 0 else -1.0
         fences.append(fence | {"interval_deg": sorted([sign * float(lo), sign * float(hi)]),
                                "interval_open": [bool(e) for e in (ends if sign > 0 else ends[::-1])]})

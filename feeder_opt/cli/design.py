@@ -53,9 +53,9 @@ def _fence_table(design, robust) -> Table:
     from ..mechanics.push import push_function
 
     pfs = {s: push_function(part, s, design.model.friction) for s in (1, -1)}
-    for i, (f, edges) in enumerate(zip(design.fences, design.edge_sets)):
+    for i, (f, edges) in enumerate(zip(design.fences, design.edge_sets, strict=True)):
         pf = pfs[1 if f.angle > 0 else -1]
-        normals = {int(e): float(eta) % 360.0 for e, eta in zip(pf.edges, pf.eta)}
+        normals = {int(e): float(eta) % 360.0 for e, eta in zip(pf.edges, pf.eta, strict=True)}
         row = [str(i + 1), f.side, f"{f.angle:+.3f}"]
         if robust_cols:
             grid = robust.grid_angles[i] if robust.grid_angles else None

@@ -101,7 +101,7 @@ class Part:
             and np.array_equal(self.vertices, other.vertices)
             and np.array_equal(self.com, other.com)
             and len(self.holes) == len(other.holes)
-            and all(np.array_equal(a, b) for a, b in zip(self.holes, other.holes))
+            and all(np.array_equal(a, b) for a, b in zip(self.holes, other.holes, strict=True))
         )
 
     __hash__ = None  # type: ignore[assignment]

@@ -38,7 +38,7 @@ def round_angle(a: float) -> float:
 
 def _fence_json(i: int, fence, edges, part, mu: float) -> dict:
     pf = push_function(part, 1 if fence.angle > 0 else -1, mu)
-    normals = dict(zip(pf.edges.tolist(), pf.eta.tolist()))
+    normals = dict(zip(pf.edges.tolist(), pf.eta.tolist(), strict=True))
     return {
         "index": i,
         "angle_deg": float(fence.angle),
@@ -91,7 +91,7 @@ def design_to_json(design, *, robust=None, layout=None) -> dict:
     }
     if design.feasible:
         out["fences"] = [_fence_json(i + 1, f, e, part, model.friction)
-                         for i, (f, e) in enumerate(zip(design.fences, design.edge_sets))]
+                         for i, (f, e) in enumerate(zip(design.fences, design.edge_sets, strict=True))]
         out["final"] = {
             "edge_normal_deg": round_angle(design.final_eta),
             "orientation_deg": round_angle(design.final_orientation),

@@ -169,7 +169,7 @@ def _part(doc: _Doc):
     scale = float(part.geometry.radius)
     if (n is not None and n != len(part.vertices)) or (
             com is not None and (len(com) != 2 or any(not isinstance(c, Real) or abs(c - x) > tol.match_rel * max(1.0, scale)
-                                                      for c, x in zip(com, part.com)))):
+                                                      for c, x in zip(com, part.com, strict=True)))):
         doc.fail(f"part file '{found}' no longer matches the saved design (vertices or centre of mass changed)")
     return part, f"the part read again from {found}"
 
@@ -303,7 +303,7 @@ def load_saved(path):
     except VerificationError as e:  # the JSON was edited, or the model changed since it was saved
         detail = str(e).removeprefix(f"{part.label}: ")
         doc.fail(f"the saved fences no longer orient the part in {part.label} ({detail})")
-    design = replace(design, fences=tuple(Fence(f.angle, m) for f, (_, m) in zip(design.fences, fences)))
+    design = replace(design, fences=tuple(Fence(f.angle, m) for f, (_, m) in zip(design.fences, fences, strict=True)))
     return (*_checked(doc, design, _robust(doc, design)), where)
 
 

@@ -198,7 +198,7 @@ def _side_json(sa) -> dict:
         "tumbles": sa.tumbles,
         "stable_edges": [
             {"edge_normal_deg": angle_out(e), "hull_edge": h, "clean_exit_min_angle_deg": length_out(c)}
-            for e, h, c in zip(sa.stable_edges_deg, sa.hull_edges, sa.clean_exit_deg)
+            for e, h, c in zip(sa.stable_edges_deg, sa.hull_edges, sa.clean_exit_deg, strict=True)
         ],
     }
 

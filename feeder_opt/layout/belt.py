@@ -305,7 +305,7 @@ def resting_centre(part, fence: FenceGeometry, edge: int, theta_deg: float, a: f
 
 
 def _check_fit(design, bounds, a, gap, tails, width):
-    needs = [min_belt_width(f.angle, fl, a, gap, tails) for f, fl in zip(design.fences, bounds)]
+    needs = [min_belt_width(f.angle, fl, a, gap, tails) for f, fl in zip(design.fences, bounds, strict=True)]
     least = max(needs)
     if width is not None and width < least:
         i = next(k for k, w in enumerate(needs) if w > width)
@@ -355,11 +355,12 @@ def belt_layout(design, *, margin_deg: float = MARGIN_DEG, width: float | None =
     gap, tails = 2.0 * a + c, design.model.exit == "belt"
     bounds = fence_lengths(part, design.fences, design.model.friction, margin_deg)
     least = _check_fit(design, bounds, a, gap, tails, width)
-    need = max((slide_length(fl) * math.cos(rad(abs(f.angle))) for f, fl in zip(design.fences, bounds)), default=0.0)
+    need = max((slide_length(fl) * math.cos(rad(abs(f.angle))) for f, fl in zip(design.fences, bounds, strict=True)),
+               default=0.0)
     w = width if width is not None else max(MIN_WIDTH * a, 2 * GAP * a + need + a, least)
     fences: list[FenceGeometry] = []
     y0 = 0.0
-    for i, (f, fl) in enumerate(zip(design.fences, bounds)):
+    for i, (f, fl) in enumerate(zip(design.fences, bounds, strict=True)):
         if fences:
             y0 = _below(fences[-1], f.angle, w, a, gap)
         fences.append(_fence(i + 1, f.angle, y0, w, a, fl, gap, tails))

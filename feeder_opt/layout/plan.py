@@ -122,7 +122,7 @@ def part_poses(design, layout: BeltLayout) -> list:
     entry = (first.wall_end[0] + sign * 0.5 * layout.gap, first.wall_end[1] + 2.0 * a)
     poses = [("entry", 0.0, entry)]
     hull = np.asarray(part.hull, dtype=float)
-    for f, edges in zip(layout.fences, design.edge_sets):
+    for f, edges in zip(layout.fences, design.edge_sets, strict=True):
         for e in sorted(edges):
             theta = (270.0 - f.gamma - _edge_normal(hull, int(e))) % 360.0
             poses.append((f"after fence {f.index}", theta, resting_centre(part, f, int(e), theta, a)))

@@ -119,7 +119,7 @@ def _model_info(model) -> dict:
 
 def _edges_cell(pf, edges) -> str:
     """``e3 (270.00°), ...``: hull edge and its outward normal (body frame)."""
-    normals = {int(e): float(wrap360(eta)) for e, eta in zip(pf.edges, pf.eta)}
+    normals = {int(e): float(wrap360(eta)) for e, eta in zip(pf.edges, pf.eta, strict=True)}
     return ", ".join(f"e{e} ({normals[e]:.2f}°)" for e in edges)
 
 
@@ -129,7 +129,7 @@ def _fence_rows(design, robust, pfs) -> list[dict]:
     grid = list(robust.grid_angles) if robust is not None and robust.grid_angles else []
     bounds = fence_lengths(part, design.fences, mu)
     rows = []
-    for i, (f, edges, fl) in enumerate(zip(design.fences, design.edge_sets, bounds)):
+    for i, (f, edges, fl) in enumerate(zip(design.fences, design.edge_sets, bounds, strict=True)):
         rows.append({
             "index": i + 1, "side": f.side, "angle": f"{f.angle:+.3f}",
             "grid": f"{grid[i]:+g}" if grid else None,

@@ -127,9 +127,9 @@ def robust_figure(robust) -> ReportFigure | None:
             ax.axhline(robust.margin_deg, color=FINAL, lw=1.2, ls="--", zorder=3,
                        label=f"common margin {robust.margin_deg:.3f}° (all fences off at once)")
             ax.legend(loc="upper left", bbox_to_anchor=(0, 1.2))
-        for xi, t in zip(x, tol):
+        for xi, t in zip(x, tol, strict=True):
             ax.text(float(xi), t, f"±{t:.2f}°", ha="center", va="bottom", fontsize=7)
-        ax.set_xticks(x, [f"{i}\n{f.angle:+.2f}°" for i, f in zip(x, fences)])
+        ax.set_xticks(x, [f"{i}\n{f.angle:+.2f}°" for i, f in zip(x, fences, strict=True)])
         ax.set_ylabel("own tolerance (degrees)")
         ax.set_ylim(0, max(tol) * 1.22)
         ax.grid(axis="y", color="#e5e5e5", zorder=0)

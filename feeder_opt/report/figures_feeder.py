@@ -82,7 +82,7 @@ def _place(ax, part, theta, centre, **kw) -> None:
 
 def _draw_entry(ax, part, lay) -> None:
     a, w = lay.radius, lay.width
-    for x, th in zip((0.2 * w, 0.8 * w), ENTRY_ORIENTATIONS):
+    for x, th in zip((0.2 * w, 0.8 * w), ENTRY_ORIENTATIONS, strict=True):
         _place(ax, part, th, (x, lay.top - 2.2 * a), alpha=0.45, z=2, lw=0.7)
 
 

@@ -160,7 +160,7 @@ class Search:
             j, cl, cw = j[first], cl[first], cw[first]
         cgi = base + j
         fresh = self._fresh(cgi, cl, cw, Kn)
-        for g, a, b in zip(cgi[fresh].tolist(), cl[fresh].tolist(), cw[fresh].tolist()):
+        for g, a, b in zip(cgi[fresh].tolist(), cl[fresh].tolist(), cw[fresh].tolist(), strict=True):
             self._add(g, a, b, 0, depth, n, checked=True)  # one child per angle: no clash
 
     def _children_sets(self, n, gi, here, there, base) -> Iterator[tuple[int, int, int, int]]:

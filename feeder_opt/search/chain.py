@@ -201,7 +201,7 @@ def _feasible(c: ChainClass, t: float):
     A = [iv.shrink(c.var[0], t)]
     if A[0][0] > A[0][1]:
         return None
-    for s, v in zip(c.sums, c.var[1:]):
+    for s, v in zip(c.sums, c.var[1:], strict=True):
         nxt = iv.intersect(iv.minus(iv.shrink(s, 2 * t), (A[-1],)), (iv.shrink(v, t),))
         if not nxt:
             return None
@@ -233,7 +233,7 @@ def max_margin(c: ChainClass) -> tuple:
     t = lo_t * (1 - tol.margin_shrink_rel)  # a hair inside the optimum: the sets keep some width against rounding
     A = _feasible(c, t) or _feasible(c, 0.0)
     x = [iv.point_in((A[-1],))]
-    for s, a in zip(c.sums[::-1], A[-2::-1]):
+    for s, a in zip(c.sums[::-1], A[-2::-1], strict=True):
         x.append(_nearest(iv.minus(iv.shrink(s, 2 * t), (iv.ival(x[-1], x[-1]),)), a))
     x = x[::-1]
     half, opened = _box(c, x, t)

@@ -208,7 +208,7 @@ def pairs(pre, yc: Cells):
         hi, hi_e = _lexmin(yc.hi, yc.hi_e, ph, phe)
         hit = np.flatnonzero(_nonempty(lo, lo_e, hi, hi_e))
         for j, a, ae, b, be in zip(hit.tolist(), lo[hit].tolist(), lo_e[hit].tolist(), hi[hit].tolist(),
-                                   hi_e[hit].tolist()):
+                                   hi_e[hit].tolist(), strict=True):
             got.setdefault(j, []).append(((a, ae), (b, be)))
     js = sorted(got)
     return js, [tuple(got[j]) if len(got[j]) == 1 else iv.union(got[j]) for j in js]

@@ -312,7 +312,7 @@ class BandSets(_Expander):
             f_lo, f_hi = (start[:, [i]], end[:, js]) if sigma > 0 else (start[:, js], end[:, [i]])
             f_lo, f_hi = np.broadcast_arrays(f_lo, f_hi)
             imgs = np.bitwise_or.reduce(Transitions._build_masks(f_lo, f_hi, Kn), axis=0).tolist()
-            for j, ys, img in zip(js, yss, imgs):
+            for j, ys, img in zip(js, yss, imgs, strict=True):
                 if img != full:
                     yield (-sigma, int(img)), ys, Step(X, sc, i, yc, j)
 

@@ -246,7 +246,7 @@ def _belt(part: Part, model: FeederModel):
     if degenerate:
         fences = pts
     classes = _classes(part, model, fences) if not degenerate else [((abs(f), abs(f)), (False, False)) for f in fences]
-    mids = [math.copysign((a + b) / 2, f) for f, ((a, b), _) in zip(fences, classes)]
+    mids = [math.copysign((a + b) / 2, f) for f, ((a, b), _) in zip(fences, classes, strict=True)]
     return mids, classes, degenerate, len(S2.gi), S.expanded + S2.expanded, S.seconds + S2.seconds
 
 
@@ -267,9 +267,10 @@ def _chain(part: Part, model: FeederModel):
         return None
     x, t, half, opened = max_margin(c)
     sig = [c.sigma1 * (-1) ** i for i in range(len(x))]
-    classes = [((xi - h, xi + h), o) for xi, h, o in zip(x, half, opened)]
+    classes = [((xi - h, xi + h), o) for xi, h, o in zip(x, half, opened, strict=True)]
     degenerate = c.degenerate or t <= tol.angle_deg
-    return [s * xi for s, xi in zip(sig, x)], classes, degenerate, states, expanded, time.perf_counter() - t0
+    signed = [s * xi for s, xi in zip(sig, x, strict=True)]
+    return signed, classes, degenerate, states, expanded, time.perf_counter() - t0
 
 
 def continuous_feeder(part: Part, model: FeederModel | None = None, *, compare_grid: bool = True):
@@ -308,7 +309,7 @@ def continuous_feeder(part: Part, model: FeederModel | None = None, *, compare_g
         grid = g.n_fences
     mids, classes, degenerate, states, expanded, seconds = found
     d = design_from_fences(part, model, mids, states=states, expanded=expanded, seconds=seconds)
-    d = replace(d, fences=tuple(Fence(g, (b - a) / 2) for g, ((a, b), _) in zip(mids, classes)))
+    d = replace(d, fences=tuple(Fence(g, (b - a) / 2) for g, ((a, b), _) in zip(mids, classes, strict=True)))
     degenerate = degenerate or any(b <= a for (a, b), _ in classes)  # e.g. --angles 30:30: one angle only
     r = ContinuousResult(d, tuple(c[0] for c in classes), tuple(c[1] for c in classes), degenerate, grid)
     return replace(r, design=replace(d, continuous=r))  # r.design.continuous: the same classes
@@ -328,7 +329,7 @@ def continuous_text(r: ContinuousResult) -> list[str]:
         Sentences for the CLI and the report.
     """
     ivs = ", ".join(f"{'(' if o[0] else '['}{lo:.4f}, {hi:.4f}{')' if o[1] else ']'}"
-                    for (lo, hi), o in zip(r.intervals, r.interval_open))
+                    for (lo, hi), o in zip(r.intervals, r.interval_open, strict=True))
     out = [f"over continuous angles the fence magnitudes may lie in {ivs} (margin {r.margin_deg:.4f} deg)"]
     if r.degenerate:
         out.append("a fence has a single angle (zero margin): the design is degenerate")

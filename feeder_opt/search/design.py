@@ -235,7 +235,7 @@ def design_from_fences(part: Part, model: FeederModel, fences, *, assume_clean: 
     sets = edge_sets(part, model.friction, model.exit, fences, assume_clean=assume_clean)
     pfs = {s: push_function(part, s, model.friction) for s in (1, -1)}
     hull_sets = []
-    for g, s in zip(fences, sets):
+    for g, s in zip(fences, sets, strict=True):
         pf = pfs[1 if g > 0 else -1]
         hull_sets.append(tuple(sorted(int(pf.edges[i]) for i in s)))
     pf = pfs[1 if fences[-1] > 0 else -1]

@@ -45,7 +45,7 @@ def classes_of(pf, edges) -> set[int]:
 def _check_sequence(fences, mu: float) -> None:
     from ..mechanics.push import jams
 
-    for a, b in zip(fences, fences[1:]):
+    for a, b in zip(fences, fences[1:], strict=False):
         if (a > 0) == (b > 0):
             raise InvalidArgumentError(f"fence sides must alternate, got {a:g} then {b:g}")
     for g in fences:
@@ -83,7 +83,7 @@ def edge_sets(part: Part, mu: float, exit: str, fences, *, assume_clean: bool = 
     pfs = _pfs(part, mu)
     current = list(range(pfs[1 if fences[0] > 0 else -1].n_stable))
     out = [current]
-    for g, g_next in zip(fences, fences[1:]):
+    for g, g_next in zip(fences, fences[1:], strict=False):
         current = edge_set_step(part, pfs, exit, g, g_next, current, assume_clean=assume_clean)
         out.append(current)
     return out
@@ -123,7 +123,7 @@ def edge_set_step(part: Part, pfs, exit: str, g: float, g_next: float, current, 
     spread = pf.exit_spread(np.array(current))  # 0 for the part as drawn
     a, b = pf_next.index(lo - spread)[0], pf_next.index(hi + spread)[1]
     K = pf_next.n_stable
-    return sorted({int(x) % K for s, e in zip(a, b) for x in range(int(s), int(e) + 1)})
+    return sorted({int(x) % K for s, e in zip(a, b, strict=True) for x in range(int(s), int(e) + 1)})
 
 
 def _edges_hit(lo, hi, K: int) -> set[int]:
@@ -203,7 +203,7 @@ def verify_design(part: Part, mu: float, exit: str, fences, *, n_samples: int = 
     nu = _sample_arc(pf, pf.bp[0], pf.bp[0] + 360.0, n_samples)
     lo, hi = pf.index(nu)
     current = _edges_hit(lo, hi, pf.n_stable)
-    for g, g_next in zip(fences, fences[1:]):
+    for g, g_next in zip(fences, fences[1:], strict=False):
         pf_next = pfs[1 if g_next > 0 else -1]
         if pf_next.tumbles:
             raise VerificationError(f"{part.label}: the part tumbles on fence {g_next:g}")

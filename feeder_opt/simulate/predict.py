@@ -92,7 +92,7 @@ class Prediction:
             symmetry period, within ``RANGE_TOL_DEG``.
         """
         period = 360.0 / self.symmetry
-        for e, (lo, hi) in zip(self.final_edges, self.arcs):
+        for e, (lo, hi) in zip(self.final_edges, self.arcs, strict=True):
             if self.edge_class(e) != self.edge_class(edge):
                 continue
             if hi - lo >= 360.0:
@@ -144,7 +144,7 @@ def predict(part, gammas, mu: float, exit: str, *, final_edges=None) -> Predicti
         return Prediction(gammas, exit, tuple(sets), (), (), part.geometry.m, part.symmetry, jamming)
     pfs = {s: push_function(part, s, mu) for s in (1, -1)}
     sets = []
-    for g, basins in zip(gammas, edge_sets(part, mu, exit, gammas)):
+    for g, basins in zip(gammas, edge_sets(part, mu, exit, gammas), strict=True):
         pf = pfs[1 if g > 0 else -1]
         sets.append(tuple(sorted(int(pf.edges[i]) for i in basins)))
     pf = pfs[1 if gammas[-1] > 0 else -1]

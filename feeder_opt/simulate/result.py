@@ -173,7 +173,7 @@ def simulation_json(res) -> dict:
     """
     pred, counts = res.prediction, res.counts
     settled = [r for r in res.records if r.outcome == "settled"]
-    wrong = [r.edges[-1] for r, o in zip(res.records, res.outcomes) if o == "wrong_edge"]
+    wrong = [r.edges[-1] for r, o in zip(res.records, res.outcomes, strict=True) if o == "wrong_edge"]
     return {
         "schema": "feeder-opt.simulation/1",
         "design": res.design,
@@ -189,7 +189,7 @@ def simulation_json(res) -> dict:
         "predicted_exit_ranges_deg": [[angle_out(lo), round(hi, 9)] for lo, hi in pred.arcs],
         "wrong_edges": _edge_counts(res.part, wrong),
         "never_flush_on_last_fence": sum(1 for e in wrong if e is None),
-        "out_of_exit_range": sum(1 for r, o in zip(res.records, res.outcomes)
+        "out_of_exit_range": sum(1 for r, o in zip(res.records, res.outcomes, strict=True)
                                  if o == "wrong_edge" and r.edges[-1] is not None
                                  and pred.accepts(r.edges[-1], r.final_theta + 0.0) is False
                                  and pred.edge_class(r.edges[-1]) in {pred.edge_class(e) for e in pred.final_edges}),

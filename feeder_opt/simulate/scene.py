@@ -137,7 +137,7 @@ def _pieces(fg, exit: str) -> list:
     side = 1 if fg.gamma > 0 else -1
     pieces = [Segment(fg.index - 1, fg.wall_end, fg.free_end, side)]
     if exit == "belt":
-        pieces += [Segment(fg.index - 1, p, q, side, True) for p, q in zip(fg.tail, fg.tail[1:])]
+        pieces += [Segment(fg.index - 1, p, q, side, True) for p, q in zip(fg.tail, fg.tail[1:], strict=False)]
     return pieces
 
 

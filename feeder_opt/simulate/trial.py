@@ -146,7 +146,7 @@ class Simulator:
         mj.mj_kinematics(m, d)  # qpos0: the frame at rest, shift 0
         rows: list = []
         index: list = []
-        for g, slot in zip(np.where(g1 == self.prism, g2, g1), np.where(g1 == self.prism, 2, 1)):
+        for g, slot in zip(np.where(g1 == self.prism, g2, g1), np.where(g1 == self.prism, 2, 1), strict=True):
             if m.geom_type[g] == mj.mjtGeom.mjGEOM_BOX:
                 local = np.array([(i, j, k) for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)]) * m.geom_size[g]
             else:
@@ -208,7 +208,7 @@ class Simulator:
             ln = self.line[other]
             u = (p[:, 0] - ln[:, 0]) * ln[:, 2] + (p[:, 1] - float(d.qpos[self.belt_q]) - ln[:, 1]) * ln[:, 3]
             on = on | (by_pos & (u <= ln[:, 4]))
-        straight = {int(f) for f, o in zip(fences, on) if f >= 0 and o}
+        straight = {int(f) for f, o in zip(fences, on, strict=True) if f >= 0 and o}
         return touched, straight, bool((fences >= -1).any())
 
     def _flush_edge(self, gamma: float, theta: float):
