@@ -26,6 +26,7 @@ from ..constants import tol
 from ..mechanics.exits import clean_threshold
 from ..mechanics.push import friction_angle, push_function
 from . import intervals as iv
+from .bfs import _bits
 from .chain_cells import Cells, Step, cells, pairs, reach
 from .tables import Transitions
 
@@ -36,10 +37,6 @@ def _crit(etas, sigma: int, bp, shift: float) -> np.ndarray:
     """Values ``v`` with ``eta + sigma (v + shift)`` on a breakpoint, for every ``eta``, over three turns."""
     v = np.mod(sigma * (np.asarray(bp)[None, :] - np.asarray(etas)[:, None]) - shift, 360.0).ravel()
     return np.concatenate([v - 360.0, v, v + 360.0])
-
-
-def _bits(mask: int) -> list:
-    return [k for k in range(mask.bit_length()) if mask >> k & 1]
 
 
 class _Expander:
