@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -39,7 +40,7 @@ from .constants import tol
 from .errors import InvalidArgumentError
 from .geometry.angles import wrap180
 from .mechanics.exits import trailing_exterior
-from .mechanics.push import friction_angle, push_function
+from .mechanics.push import PushFunction, friction_angle, push_function
 from .search.design import FeederDesign
 from .search.verify import edge_sets
 
@@ -213,6 +214,89 @@ def cell_key(part, model, fences) -> tuple:
     return (fences[0] > 0,) + tuple((i, e, tag, L) for i, e, tag, _, _, L in _ends(part, model, fences, sets, pfs))
 
 
+class _Row(NamedTuple):
+    """One row ``coef . x <= bound`` of a class polytope, named; ``robust``: it holds for every angle error."""
+
+    coef: dict
+    bound: float
+    name: str
+    robust: bool = True
+
+
+def _flips(part, mu: float, unc: Uncertainty) -> list[str]:
+    """Per side, why its stable edges may change inside the uncertainty (``""``: they do not)."""
+    if part.outline_tol > 0:  # the part as made: its push functions hold every outline already
+        from .mechanics.tolerance_uses import friction_flip
+
+        if unc.com_radius > 0:
+            raise InvalidArgumentError("with an outline tolerance, give the centre of mass's radius as the model's "
+                                       "outline_com_radius")
+        return [friction_flip(part, s, mu, unc.friction_range) for s in (1, -1)] if unc.friction_range else []
+    return [_stability_flip(part, s, mu, unc) for s in (1, -1)]
+
+
+def _range_rows(model, unc: Uncertainty, k: int):
+    """The rows of the allowed range, per fence: the model's angles, what can be built, no jam, below 90."""
+    mu = model.friction
+    phi_max = friction_angle(max(unc.friction_range or (mu, mu)))
+    top = unc.max_angle
+    for i in range(k):  # the allowed range binds the installed angle; physics (and max_angle) every error
+        yield _Row({i: -1.0}, -model.angle_min, f"fence {i + 1} >= {model.angle_min:g}", robust=False)
+        yield _Row({i: 1.0}, model.angle_max, f"fence {i + 1} <= {model.angle_max:g}", robust=False)
+        if top is not None:
+            yield _Row({i: -1.0}, -model.angle_min, f"fence {i + 1} with its error >= {model.angle_min:g} (buildable)")
+            yield _Row({i: 1.0}, top, f"fence {i + 1} with its error <= {top:g} (buildable)")
+        yield _Row({i: -1.0}, -(phi_max + tol.jam_margin_deg), f"fence {i + 1} does not jam")
+        yield _Row({i: 1.0}, 90.0 - tol.jam_margin_deg, f"fence {i + 1} below 90 degrees")
+
+
+def _clean_exit_rows(part, sets, pfs, sig):
+    """The clean-exit rows (``band``): every edge of ``S_i`` (``i < k``) keeps ``x_i >= 90 - ext``."""
+    for i in range(len(sig) - 1):
+        pf, ext = pfs[sig[i]], trailing_exterior(part, sig[i])
+        for e in sets[i]:
+            yield _Row({i: -1.0}, -(90.0 - float(ext[pf.edges[e]])), f"fence {i + 1}: edge {pf.edges[e]} exits cleanly")
+
+
+def _arc_end_rows(part, model, fences, unc: Uncertainty, sets, pfs: dict[int, PushFunction]):
+    """The arc-end rows: each end (:func:`_ends`) stays inside its basin over the uncertainty, upper then lower."""
+    sig = [1 if g > 0 else -1 for g in fences]
+    pre: dict = {}
+    for i, e, tag, coef, const, L in _ends(part, model, fences, sets, pfs):
+        pf_next = pfs[sig[i + 1]]
+        if sig[i + 1] not in pre:
+            pre[sig[i + 1]] = _bounds_data(part, pf_next, unc)
+        lower, upper = _basin_bounds(part, pf_next, L, unc, pre[sig[i + 1]])
+        c_lo = c_hi = const
+        if part.outline_tol > 0:  # the part as made: the end spreads, its image may be a run
+            from .mechanics.tolerance_uses import end_rows
+
+            nu = const + sum(c * abs(fences[j]) for j, c in coef.items())
+            # a part as made has tolerant push functions (as_made), which mypy cannot see here
+            c_lo, lower, c_hi, upper = end_rows(pfs[sig[i]], pf_next, e, nu, const)  # type: ignore[arg-type]
+            _, down, up = _spreads(part, pf_next.side, model.friction, unc)  # friction moves every end at once
+            lower, upper = lower + down, upper - up
+        name = f"fence {i + 1}->{i + 2}: edge {e} end {tag} in basin of edge {pf_next.edges[L % pf_next.n_stable]}"
+        yield _Row(dict(coef), upper - c_hi, name + " (upper)")
+        yield _Row({j: -c for j, c in coef.items()}, c_lo - lower, name + " (lower)")
+
+
+def _dense(coef: dict, k: int) -> np.ndarray:
+    """``{fence: coefficient}`` as a row over ``k`` fences."""
+    r = np.zeros(k)
+    for j, c in coef.items():
+        r[j] += c
+    return r
+
+
+def _polytope(rows: list[_Row], sig: list[int], flips: list[str]) -> ClassPolytope:
+    """The rows, in their order, as a :class:`ClassPolytope` over the fences of sides ``sig``."""
+    return ClassPolytope(A=np.array([_dense(row.coef, len(sig)) for row in rows]),
+                         b=np.array([row.bound for row in rows]), names=tuple(row.name for row in rows),
+                         sides=tuple(sig), robust=np.array([row.robust for row in rows]),
+                         not_robust="; ".join(f for f in flips if f))
+
+
 def class_polytope(design: FeederDesign, unc: Uncertainty | None = None) -> ClassPolytope:
     """The design's cell (same code sets at every fence) as ``A x <= b``; see the module docstring.
 
@@ -231,67 +315,16 @@ def class_polytope(design: FeederDesign, unc: Uncertainty | None = None) -> Clas
     """
     unc = unc or Uncertainty()
     part, model = design.part, design.model
-    mu = model.friction
     fences = design.angles
-    k = len(fences)
     sig = [1 if g > 0 else -1 for g in fences]
-    if part.outline_tol > 0:  # the part as made: its push functions hold every outline already
-        from .mechanics.tolerance_uses import friction_flip
-
-        if unc.com_radius > 0:
-            raise InvalidArgumentError("with an outline tolerance, give the centre of mass's radius as the model's "
-                             "outline_com_radius")
-        flips = [friction_flip(part, s, mu, unc.friction_range) for s in (1, -1)] if unc.friction_range else []
-    else:
-        flips = [_stability_flip(part, s, mu, unc) for s in (1, -1)]
-    rows, rhs, names, robust = [], [], [], []
-
-    def add(coef: dict, bound: float, name: str, err: bool = True):
-        r = np.zeros(k)
-        for j, c in coef.items():
-            r[j] += c
-        rows.append(r)
-        rhs.append(bound)
-        names.append(name)
-        robust.append(err)
-
-    phi_max = friction_angle(max(unc.friction_range or (mu, mu)))
-    top = unc.max_angle
-    for i in range(k):  # the allowed range binds the installed angle; physics (and max_angle) every error
-        add({i: -1.0}, -model.angle_min, f"fence {i + 1} >= {model.angle_min:g}", err=False)
-        add({i: 1.0}, model.angle_max, f"fence {i + 1} <= {model.angle_max:g}", err=False)
-        if top is not None:
-            add({i: -1.0}, -model.angle_min, f"fence {i + 1} with its error >= {model.angle_min:g} (buildable)")
-            add({i: 1.0}, top, f"fence {i + 1} with its error <= {top:g} (buildable)")
-        add({i: -1.0}, -(phi_max + tol.jam_margin_deg), f"fence {i + 1} does not jam")
-        add({i: 1.0}, 90.0 - tol.jam_margin_deg, f"fence {i + 1} below 90 degrees")
-    sets = edge_sets(part, mu, model.exit, fences)
-    pfs = {s: push_function(part, s, mu) for s in (1, -1)}
+    flips = _flips(part, model.friction, unc)
+    sets = edge_sets(part, model.friction, model.exit, fences)
+    pfs = {s: push_function(part, s, model.friction) for s in (1, -1)}
+    rows = list(_range_rows(model, unc, len(fences)))
     if model.exit == "band":
-        for i in range(k - 1):
-            pf, ext = pfs[sig[i]], trailing_exterior(part, sig[i])
-            for e in sets[i]:
-                add({i: -1.0}, -(90.0 - float(ext[pf.edges[e]])), f"fence {i + 1}: edge {pf.edges[e]} exits cleanly")
-    pre: dict = {}
-    for i, e, tag, coef, const, L in _ends(part, model, fences, sets, pfs):
-        pf_next = pfs[sig[i + 1]]
-        if sig[i + 1] not in pre:
-            pre[sig[i + 1]] = _bounds_data(part, pf_next, unc)
-        lower, upper = _basin_bounds(part, pf_next, L, unc, pre[sig[i + 1]])
-        c_lo = c_hi = const
-        if part.outline_tol > 0:  # the part as made: the end spreads, its image may be a run
-            from .mechanics.tolerance_uses import end_rows
-
-            nu = const + sum(c * abs(fences[j]) for j, c in coef.items())
-            # a part as made has tolerant push functions (as_made), which mypy cannot see here
-            c_lo, lower, c_hi, upper = end_rows(pfs[sig[i]], pf_next, e, nu, const)  # type: ignore[arg-type]
-            _, down, up = _spreads(part, pf_next.side, mu, unc)  # friction moves every end at once
-            lower, upper = lower + down, upper - up
-        name = f"fence {i + 1}->{i + 2}: edge {e} end {tag} in basin of edge {pf_next.edges[L % pf_next.n_stable]}"
-        add(dict(coef), upper - c_hi, name + " (upper)")
-        add({j: -c for j, c in coef.items()}, c_lo - lower, name + " (lower)")
-    return ClassPolytope(A=np.array(rows), b=np.array(rhs), names=tuple(names), sides=tuple(sig),
-                         robust=np.array(robust), not_robust="; ".join(f for f in flips if f))
+        rows += _clean_exit_rows(part, sets, pfs, sig)
+    rows += _arc_end_rows(part, model, fences, unc, sets, pfs)
+    return _polytope(rows, sig, flips)
 
 
 def _margins(P: ClassPolytope, x: np.ndarray):
