@@ -242,6 +242,51 @@ def hull_geometry(part: Part) -> HullGeometry:
 # ----------------------------------------------------------------------------- construction
 
 
+def _checked_polygon(vertices, holes, label: str) -> tuple[np.ndarray, list[np.ndarray], Polygon, Polygon]:
+    """The outline (counter-clockwise) and holes (clockwise), checked, with the outline's polygon and the part's."""
+    outline = _clean_ring(vertices, label, "outline")
+    rings = [_clean_ring(h, label, f"hole {i}") for i, h in enumerate(holes)]
+    shell = Polygon(outline)
+    # collinear vertices first: GEOS calls such an outline self-intersecting
+    if not shapely.MultiPoint(outline).convex_hull.area > 0:
+        raise _fail(label, "outline has zero area (its vertices are collinear)")
+    if not shell.is_valid:
+        raise _fail(label, _validity_problem(shell))
+    if shell.area <= 0 or not math.isfinite(shell.area):
+        raise _fail(label, "outline has zero area")
+    if not LinearRing(outline).is_ccw:
+        outline = outline[::-1]
+    rings = [r if not LinearRing(r).is_ccw else r[::-1] for r in rings]
+    for i, r in enumerate(rings):
+        if not Polygon(r).is_valid:
+            raise _fail(label, _validity_problem(Polygon(r), f"hole {i}"))
+    poly = Polygon(outline, rings)
+    if rings and not poly.is_valid:
+        raise _fail(label, _validity_problem(poly, "holes"))
+    if poly.area <= tol.round_off_rel * shell.area:
+        raise _fail(label, "part has zero area (its holes cover it)")
+    return outline, rings, shell, poly
+
+
+def _centre_of_mass(com, poly: Polygon, hull: np.ndarray, size: float, label: str) -> tuple[np.ndarray, bool]:
+    """The centre of mass (given, else the area centroid) and whether it was given; strictly inside the hull."""
+    if com is None:
+        c = poly.centroid
+        com_arr, given = np.array([c.x, c.y]), False
+    else:
+        com_arr = _as_coordinates(com, label, "com")
+        if com_arr.shape != (2,):
+            raise _fail(label, "com must be a pair [x, y]")
+        if not np.isfinite(com_arr).all():
+            raise _fail(label, "com has a non-finite coordinate")
+        given = True
+    hull_poly = Polygon(hull)
+    inside = hull_poly.contains(Point(com_arr)) and hull_poly.exterior.distance(Point(com_arr)) > tol.inside_rel * size
+    if not inside:
+        raise _fail(label, f"centre of mass ({com_arr[0]:.6g}, {com_arr[1]:.6g}) is not strictly inside the convex hull")
+    return com_arr, given
+
+
 def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = "mm",
               source: str | None = None, description: str = "", symmetry_tol: float | None = None,
               outline_tol: float = 0.0, outline_com_radius: float | None = None) -> Part:
@@ -297,43 +342,10 @@ def make_part(vertices, *, com=None, holes=(), name: str = "part", units: str = 
     source = text(source, "source", optional=True)
     label = source or name or "<part>"
     rel = check_symmetry_tol(symmetry_tol)
-    outline = _clean_ring(vertices, label, "outline")
-    rings = [_clean_ring(h, label, f"hole {i}") for i, h in enumerate(holes)]
-    shell = Polygon(outline)
-    # collinear vertices first: GEOS calls such an outline self-intersecting
-    if not shapely.MultiPoint(outline).convex_hull.area > 0:
-        raise _fail(label, "outline has zero area (its vertices are collinear)")
-    if not shell.is_valid:
-        raise _fail(label, _validity_problem(shell))
-    if shell.area <= 0 or not math.isfinite(shell.area):
-        raise _fail(label, "outline has zero area")
-    if not LinearRing(outline).is_ccw:
-        outline = outline[::-1]
-    rings = [r if not LinearRing(r).is_ccw else r[::-1] for r in rings]
-    for i, r in enumerate(rings):
-        if not Polygon(r).is_valid:
-            raise _fail(label, _validity_problem(Polygon(r), f"hole {i}"))
-    poly = Polygon(outline, rings)
-    if rings and not poly.is_valid:
-        raise _fail(label, _validity_problem(poly, "holes"))
-    if poly.area <= tol.round_off_rel * shell.area:
-        raise _fail(label, "part has zero area (its holes cover it)")
+    outline, rings, shell, poly = _checked_polygon(vertices, holes, label)
     hull = _convex_hull(shell)
     size = float(np.ptp(hull, axis=0).max())
-    if com is None:
-        c = poly.centroid
-        com_arr, given = np.array([c.x, c.y]), False
-    else:
-        com_arr = _as_coordinates(com, label, "com")
-        if com_arr.shape != (2,):
-            raise _fail(label, "com must be a pair [x, y]")
-        if not np.isfinite(com_arr).all():
-            raise _fail(label, "com has a non-finite coordinate")
-        given = True
-    hull_poly = Polygon(hull)
-    inside = hull_poly.contains(Point(com_arr)) and hull_poly.exterior.distance(Point(com_arr)) > tol.inside_rel * size
-    if not inside:
-        raise _fail(label, f"centre of mass ({com_arr[0]:.6g}, {com_arr[1]:.6g}) is not strictly inside the convex hull")
+    com_arr, given = _centre_of_mass(com, poly, hull, size, label)
     s = _hull_symmetry(hull - com_arr, rel)
     if s == 1 or (not rings and len(outline) == len(hull)):
         sp = s  # a convex outline without holes is its own hull (skips an O(n^2) Hausdorff distance)
