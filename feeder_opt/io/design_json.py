@@ -48,6 +48,24 @@ def _fence_json(i: int, fence, edges, part, mu: float) -> dict:
     }
 
 
+def _final_json(design) -> dict:
+    """The ``"final"`` object of a feasible design: the edge it ends on, how it leaves, a part as made's spread."""
+    final = {
+        "edge_normal_deg": round_angle(design.final_eta),
+        "orientation_deg": round_angle(design.final_orientation),
+        "exit_band_deg": [round_angle(design.exit_band[0]), round_angle(design.exit_band[1])],
+        "hull_edge": int(design.final_edge),
+        "clean_exit": bool(design.final_clean_exit),
+        "on_fence_deg": round_angle(design.on_fence),
+        "leaving_deg": [round_angle(design.leaving[0]), round_angle(design.leaving[1])],
+    }
+    if design.part.outline_tol > 0:
+        from ..mechanics.tolerance import outline_bounds
+
+        final["normal_spread_deg"] = float(outline_bounds(design.part).eta_spread[design.final_edge])
+    return final
+
+
 def design_to_json(design, *, robust=None, layout=None) -> dict:
     """The design as the design JSON (a plain dict).
 
@@ -92,19 +110,7 @@ def design_to_json(design, *, robust=None, layout=None) -> dict:
     if design.feasible:
         out["fences"] = [_fence_json(i + 1, f, e, part, model.friction)
                          for i, (f, e) in enumerate(zip(design.fences, design.edge_sets))]
-        out["final"] = {
-            "edge_normal_deg": round_angle(design.final_eta),
-            "orientation_deg": round_angle(design.final_orientation),
-            "exit_band_deg": [round_angle(design.exit_band[0]), round_angle(design.exit_band[1])],
-            "hull_edge": int(design.final_edge),
-            "clean_exit": bool(design.final_clean_exit),
-            "on_fence_deg": round_angle(design.on_fence),
-            "leaving_deg": [round_angle(design.leaving[0]), round_angle(design.leaving[1])],
-        }
-        if part.outline_tol > 0:
-            from ..mechanics.tolerance import outline_bounds
-
-            out["final"]["normal_spread_deg"] = float(outline_bounds(part).eta_spread[design.final_edge])
+        out["final"] = _final_json(design)
     else:
         out["reason"] = design.reason
         out["why"] = design.why
