@@ -146,6 +146,37 @@ def run_design(part, model, *, robust=False, uncertainty=None, cap=50, min_margi
     return r.design, r.robust, r.n_designs, r.capped
 
 
+def _find_design(p, model, robust, unc, cap, min_margin, continuous):
+    """``(design, robust_result, n_designs, capped, continuous_result)``: over the continuum or the grid.
+
+    An infeasible design comes with its alternatives (what would work).
+    """
+    cres = None
+    if continuous:  # the shortest over the continuum, at its max-margin angles
+        design, cres = run_continuous(p, model, robust)
+        rres, n, capped = None, None, False
+    else:
+        design, rres, n, capped = run_design(p, model, robust=robust, uncertainty=unc, cap=cap, min_margin=min_margin)
+    if not design.feasible:
+        from ..nofeeder import with_alternatives
+
+        design = with_alternatives(design)
+    return design, rres, n, capped, cres
+
+
+def _no_feeder_lines(p, model, design, sim) -> list[str]:
+    """What is said when there is no feeder: why, what would work, the part's notes, the simulated trials."""
+    from ..nofeeder import no_feeder_lines
+
+    lines = [f"{p.label}: no {exit_adjective(model.exit)} feeder within {model.max_fences} fences"]
+    lines += no_feeder_lines(design) + [f"note: {note}" for note in part_notes(p)]
+    if sim:  # the uncertified straight-fence design, simulated
+        u = simulated_design(design)
+        lines.append(f"no certified {exit_adjective(model.exit)} feeder; uncertified {u.n_fences} fences "
+                     f"({', '.join(f'{g:+g}' for g in u.angles)}), simulated: {sim['line']}")
+    return lines
+
+
 @click.command("design")
 @click.argument("part", metavar="PART")
 @design_options()
@@ -179,16 +210,7 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
     model = as_made_model(build_model(friction, angles, angle_step, exit_model, max_fences, time_limit),
                           outline_tol, com_radius)
     robust, unc = robust_request(robust, friction_range, com_radius, prefer, outline_tol, min_margin, max_angle)
-    cres = None
-    if continuous:  # the shortest over the continuum, at its max-margin angles
-        design, cres = run_continuous(p, model, robust)
-        rres, n, capped = None, None, False
-    else:
-        design, rres, n, capped = run_design(p, model, robust=robust, uncertainty=unc, cap=cap, min_margin=min_margin)
-    if not design.feasible:
-        from ..nofeeder import with_alternatives
-
-        design = with_alternatives(design)
+    design, rres, n, capped, cres = _find_design(p, model, robust, unc, cap, min_margin, continuous)
     lay = None
     if design.feasible and (belt_width is not None or layout_out is not None or clearance is not None):
         lay = write_design_layout(design, layout_out, belt_width, clearance)
@@ -204,15 +226,7 @@ def command(part, friction, angles, angle_step, exit_model, max_fences, time_lim
     console = Console(file=sys.stdout if json_out != "-" else sys.stderr, highlight=False,
                       width=None if sys.stdout.isatty() else 120, soft_wrap=True)  # no breaks inside a phrase
     if not design.feasible:
-        from ..nofeeder import no_feeder_lines
-
-        lines = [f"{p.label}: no {exit_adjective(model.exit)} feeder within {model.max_fences} fences"]
-        lines += no_feeder_lines(design) + [f"note: {note}" for note in part_notes(p)]
-        if sim:  # the uncertified straight-fence design, simulated
-            u = simulated_design(design)
-            lines.append(f"no certified {exit_adjective(model.exit)} feeder; uncertified {u.n_fences} fences "
-                         f"({', '.join(f'{g:+g}' for g in u.angles)}), simulated: {sim['line']}")
-        for line in lines:
+        for line in _no_feeder_lines(p, model, design, sim):
             click.echo(printable(line), err=json_out == "-")
         exit_with(EXIT_NO_FEEDER)
     if json_out != "-":
