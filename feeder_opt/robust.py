@@ -104,6 +104,30 @@ def _quiet_stdout():
         os.close(devnull)
 
 
+def _cvxpy_problem(P: ClassPolytope, x0: np.ndarray, unc: Uncertainty, model):
+    """The margin LP (the QP of the preference ``near`` or ``steep``) in cvxpy, its ``x``, the solvers to try."""
+    import cvxpy as cp
+
+    k = len(x0)
+    x, t = cp.Variable(k), cp.Variable()
+    cons = [P.A @ x + P.l1 * t <= P.b, t >= 0]
+    if unc.preference == "margin":
+        return cp.Problem(cp.Maximize(t), cons), x, ["HIGHS", "CLARABEL"]
+    target = np.array(unc.target, dtype=float) if unc.target is not None else x0
+    if unc.preference == "steep":
+        target = np.full(k, model.angle_max)
+    return cp.Problem(cp.Minimize(-t + unc.weight / 2 * cp.sum_squares(x - target)), cons), x, ["OSQP", "CLARABEL"]
+
+
+def _solver_options(name: str) -> dict:
+    """What cvxpy passes to solver ``name``: OSQP's tolerances, HiGHS's silence."""
+    if name == "OSQP":
+        return {"eps_abs": tol.solver_eps, "eps_rel": tol.solver_eps, "max_iter": 200000}
+    if name == "HIGHS":
+        return {"output_flag": False}
+    return {}
+
+
 def _solve(P: ClassPolytope, x0: np.ndarray, unc: Uncertainty, model):
     from .robust_lp import solve_margin_lp, solver_package
 
@@ -115,29 +139,15 @@ def _solve(P: ClassPolytope, x0: np.ndarray, unc: Uncertainty, model):
             return status, xv, "HIGHS", info
     import cvxpy as cp
 
-    k = len(x0)
-    x, t = cp.Variable(k), cp.Variable()
-    cons = [P.A @ x + P.l1 * t <= P.b, t >= 0]
-    if unc.preference == "margin":
-        prob = cp.Problem(cp.Maximize(t), cons)
-        order = ["HIGHS", "CLARABEL"]
-    else:
-        target = np.array(unc.target, dtype=float) if unc.target is not None else x0
-        if unc.preference == "steep":
-            target = np.full(k, model.angle_max)
-        prob = cp.Problem(cp.Minimize(-t + unc.weight / 2 * cp.sum_squares(x - target)), cons)
-        order = ["OSQP", "CLARABEL"]
+    prob, x, order = _cvxpy_problem(P, x0, unc, model)
     installed = set(cp.installed_solvers())
     last = ""
     for name in order:
         if name not in installed:
             continue
-        kw = {"eps_abs": tol.solver_eps, "eps_rel": tol.solver_eps, "max_iter": 200000} if name == "OSQP" else {}
-        if name == "HIGHS":
-            kw = {"output_flag": False}
         try:
             with _quiet_stdout():
-                prob.solve(solver=name, **kw)
+                prob.solve(solver=name, **_solver_options(name))
         except cp.error.SolverError as e:
             last = f"{name}: {e}"
             continue
