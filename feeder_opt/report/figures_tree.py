@@ -199,6 +199,28 @@ def _draw(ax, G, design, nodes, path, pos) -> None:
                         fontweight="bold" if n in on else "normal")
 
 
+def _legend(fig, ax, G, nodes, path) -> None:
+    """The legend: a state of each side, a goal when one is drawn, the design's path when there is one."""
+    for colour, name in ((LEFT, "left fence"), (RIGHT, "right fence")):
+        ax.scatter([], [], s=28, color=colour, label=f"state after a {name}")
+    if any(G.nodes[n]["goal"] for n in nodes):
+        ax.scatter([], [], s=120, marker="*", color="#F5C400", edgecolors=INK, linewidths=0.7,
+                   label="goal (one edge)")
+    if path:
+        ax.plot([], [], color=INK, lw=1.8, label="this design")
+    fig.legend(loc="outside lower center", ncols=4)
+
+
+def _caption(G, hidden: dict) -> str:
+    """The caption: what the search kept, what is drawn, and how many states are not."""
+    more = (f" {sum(hidden.values())} other states are not drawn; the count under each column says how "
+            "many at that depth." if hidden else "")
+    return (f"The search kept {G.number_of_nodes()} states (dominance pruning, docs/model.md section 5). "
+            f"Drawn: this design's path (bold) and, at each depth, up to {MAX_SIBLINGS} other states "
+            f"reached from the same parent; labels give the fence angle and the hull edges still possible."
+            f"{more}")
+
+
 def tree_figure(design, robust=None) -> ReportFigure | None:
     """(d) States by depth (x), the design's path in bold, goals starred; None without a search.
 
@@ -241,18 +263,5 @@ def tree_figure(design, robust=None) -> ReportFigure | None:
         ax.set_xlim(-0.9, depth + 0.6)
         high = max(y for _, y in pos.values())
         ax.set_ylim(low - (1.6 if hidden else 0.6), high + 0.9)  # room for the counts and the top labels
-        for colour, name in ((LEFT, "left fence"), (RIGHT, "right fence")):
-            ax.scatter([], [], s=28, color=colour, label=f"state after a {name}")
-        if any(G.nodes[n]["goal"] for n in nodes):
-            ax.scatter([], [], s=120, marker="*", color="#F5C400", edgecolors=INK, linewidths=0.7,
-                       label="goal (one edge)")
-        if path:
-            ax.plot([], [], color=INK, lw=1.8, label="this design")
-        fig.legend(loc="outside lower center", ncols=4)
-        more = (f" {sum(hidden.values())} other states are not drawn; the count under each column says how "
-                "many at that depth." if hidden else "")
-        caption = (f"The search kept {G.number_of_nodes()} states (dominance pruning, docs/model.md section 5). "
-                   f"Drawn: this design's path (bold) and, at each depth, up to {MAX_SIBLINGS} other states "
-                   f"reached from the same parent; labels give the fence angle and the hull edges still possible."
-                   f"{more}")
-        return finish(fig, "tree", "Search tree", caption)
+        _legend(fig, ax, G, nodes, path)
+        return finish(fig, "tree", "Search tree", _caption(G, hidden))
