@@ -107,6 +107,28 @@ def _scheduler(ctx, param, value):
         raise click.BadParameter(str(e)) from None
 
 
+def _check_option_pairs(out, resume: bool, scheduler, workers) -> None:
+    """The usage errors of two options together: --resume without --out, --workers with a remote --scheduler."""
+    from ..batch.dask_pool import LOCAL
+
+    if resume and out is None:
+        raise click.UsageError("--resume needs --out FILE")
+    if scheduler not in (None, LOCAL) and workers is not None:
+        raise click.UsageError(f"--workers is for the local pool and --scheduler local, not {scheduler}")
+
+
+def _part_files(paths):
+    """The part files under ``paths``, streamed (the client holds no list of the catalogue); none is a usage error."""
+    from ..batch.inputs import walk_part_files
+
+    files = (path for _, path in walk_part_files(paths))
+    first = next(files, None)
+    if first is None:
+        suffixes = ", ".join(SUPPORTED_SUFFIXES)
+        raise click.UsageError(f"no part files ({suffixes}) under {' '.join(paths)}")
+    return itertools.chain([first], files)
+
+
 @click.command("batch")
 @click.argument("paths", nargs=-1, required=True, metavar="PATH...",
                 type=click.Path(exists=True, path_type=str))
@@ -139,23 +161,14 @@ def command(paths, out, workers, resume, reports, friction, angles, angle_step, 
     error, 130 interrupted.
     """
     from ..batch import run_batch, summary_lines  # the pool only when a batch runs
-    from ..batch.inputs import walk_part_files
-    from ..batch.dask_pool import LOCAL, dask_client
+    from ..batch.dask_pool import dask_client
 
-    if resume and out is None:
-        raise click.UsageError("--resume needs --out FILE")
-    if scheduler not in (None, LOCAL) and workers is not None:
-        raise click.UsageError(f"--workers is for the local pool and --scheduler local, not {scheduler}")
+    _check_option_pairs(out, resume, scheduler, workers)
     model = build_model(friction, angles, angle_step, "band" if exit_model == "all" else exit_model,
                         max_fences, time_limit)
     model = as_made_model(model, outline_tol, com_radius)
     robust, unc = robust_request(robust, friction_range, com_radius, prefer, outline_tol)
-    files = (path for _, path in walk_part_files(paths))  # streamed: the client holds no list of the catalogue
-    first = next(files, None)
-    if first is None:
-        suffixes = ", ".join(SUPPORTED_SUFFIXES)
-        raise click.UsageError(f"no part files ({suffixes}) under {' '.join(paths)}")
-    refuse_overwriting_inputs({"--out": out}, itertools.chain([first], files))
+    refuse_overwriting_inputs({"--out": out}, _part_files(paths))
     with _progress(sys.stderr.isatty()) as bar, _sigterm_interrupts():
         task = bar.add_task("designing", total=None) if bar is not None else None
 
