@@ -1,4 +1,4 @@
-"""Simulate every bundled part's shortest design under each exit model (the README's "Fifth round" table).
+"""Simulate every bundled part's shortest design under each exit model (the README's "What the trials show" table).
 
     .venv/bin/python bench/survey_simulate.py                          # 40 trials, all parts, band belt fence
     .venv/bin/python bench/survey_simulate.py --trials 200 --parts square,hex-nut --exits belt

@@ -216,7 +216,7 @@ def _fence_mesh(f: int, pieces, th: float, height: float, s: float) -> tuple[str
     piece, met at each kink with the corner of an end face on the part's side, and
     MuJoCo's contact there could take that end face's normal, pointing back along
     the wall: a part sliding onto the tail stopped at the first kink as if jammed
-    (the quadrilateral's 21-degree fence, 2 of 40 trials; README, "Fifth round").
+    (the quadrilateral's 21-degree fence, 2 of 40 trials; docs/simulation-history.md, "Fifth round").
     """
     front = [tuple(pieces[0].p0)] + [tuple(g.p1) for g in pieces]
     back = [np.asarray(q, float) + _back(g.p0, g.p1, g.side, th) for g in pieces for q in (g.p0, g.p1)]
