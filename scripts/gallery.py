@@ -1,6 +1,6 @@
 """Regenerate reports/catalogue.md: every bundled part under every exit model, deterministic.
 
-    .venv/bin/python scripts/gallery.py
+    .venv/bin/python scripts/gallery.py [--no-examples]
 
 For each part in models/ and each exit model (defaults otherwise: mu = 0.3, |gamma| in
 20..70, step 1, at most 12 fences): the shortest feeder, its grid angles and margin, and
@@ -17,6 +17,7 @@ from pathlib import Path
 from feeder_opt.io import read_part
 from feeder_opt.io.jsonout import write_text_atomic
 from feeder_opt.robust import most_robust_feeder, tune_robustness
+from feeder_opt.robust_polytope import design_margins
 from feeder_opt.robust_search import bounded_uncertainty
 from feeder_opt.search import FeederModel, shortest_feeder
 
@@ -35,15 +36,16 @@ def rows():
             model = FeederModel(exit=exit)
             grid = shortest_feeder(part, model)
             if not grid.feasible:
-                yield f"| {part.name} | {exit} | none | | | | {grid.reason} |"
+                yield f"| {part.name} | {exit} | none | | | | | {grid.reason} |"
                 continue
             unc = bounded_uncertainty(model)  # as design --robust: every fence with its error within --angles
             own = tune_robustness(grid, unc, verify=False).grid_margin_deg
+            physical, _ = design_margins(grid)  # no range bound: how far the fences as set may be off
             best, n, capped = most_robust_feeder(part, model, unc)
             angles = ", ".join(f"{a:+.2f}" for a in best.design.angles)
             cells = f"{n}{'+' if capped else ''} shortest cell{'s' if n != 1 else ''}"
             yield (f"| {part.name} | {exit} | {grid.n_fences} | {', '.join(f'{a:+g}' for a in grid.angles)} "
-                   f"| {own:.3f} | {best.margin_deg:.3f} ({angles}) | best of {cells} |")
+                   f"| {own:.3f} | {physical:.3f} | {best.margin_deg:.3f} ({angles}) | best of {cells} |")
 
 
 def main() -> int:
@@ -56,9 +58,12 @@ def main() -> int:
         "`design --robust` keeps it buildable) and the design keeps its",
         "edge sets. \"grid margin\" is that of the grid design the search returns; the tuned margin",
         "is the best over every cell of the shortest designs (`feeder-opt design --robust`).",
+        "\"as set\" is the grid design's margin without the range bound (a fence at 70 may be off",
+        "beyond 70): how far its fences, installed as designed, may be off, which `design` notes when",
+        "it is below 1 degree (`feeder_opt.robust_polytope.design_margins`).",
         "",
-        "| part | exit | fences | grid angles | grid margin | tuned margin (angles) | notes |",
-        "|---|---|---|---|---|---|---|",
+        "| part | exit | fences | grid angles | grid margin | as set | tuned margin (angles) | notes |",
+        "|---|---|---|---|---|---|---|---|",
         *rows(),
         "",
     ]
@@ -66,7 +71,8 @@ def main() -> int:
     out.parent.mkdir(exist_ok=True)
     write_text_atomic(str(out), "\n".join(lines))
     print(f"wrote {out.relative_to(ROOT)}", file=sys.stderr)
-    examples()
+    if "--no-examples" not in sys.argv[1:]:
+        examples()
     return 0
 
 
