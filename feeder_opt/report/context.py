@@ -101,7 +101,7 @@ def _part_info(design, pfs) -> dict:
             "" if p.symmetry_tol == tol.symmetry_rel else
             f" (found with --symmetry-tol {p.symmetry_tol:g}; the hull is symmetrised)"),
         "stable_left": sides["left"], "stable_right": sides["right"], "poses": poses,
-        "notes": part_notes(p) + tolerance_notes(design) + margin_notes(design) + continuous_notes(design),
+        "notes": part_notes(p) + tolerance_notes(design) + continuous_notes(design),
     }
 
 
@@ -190,15 +190,16 @@ def _verdict(design, robust=None) -> dict:
     if not design.feasible:
         reason = design.reason or "no feeder within the depth limit"
         return {"ok": False, "kind": "none", "headline": "No feeder",
-                "detail": reason[0].upper() + reason[1:] + ".", "warn": False, "knife_edges": []}
+                "detail": reason[0].upper() + reason[1:] + ".", "warn": False, "knife_edges": [], "tight": []}
     angles = ", ".join(f"{a:+.2f}°" for a in design.angles)
     if robust is not None and robust.status != "optimal":
         return {"ok": False, "kind": "not_robust",
                 "headline": f"{design.n_fences}-fence feeder, not robust under the stated uncertainty",
                 "detail": f"Fences {angles} are verified by dense simulation for the nominal model only. "
-                          f"Robust search: {robust.message}.", "warn": False, "knife_edges": []}
+                          f"Robust search: {robust.message}.", "warn": False, "knife_edges": [], "tight": []}
     knives = knife_edge_notes(design)  # no plain green "Verified" for a design leaning on a knife edge
-    marks = {"warn": bool(knives), "knife_edges": [k[0].upper() + k[1:] + "." for k in knives]}
+    marks = {"warn": bool(knives), "knife_edges": [k[0].upper() + k[1:] + "." for k in knives],
+             "tight": [t[0].upper() + t[1:] + "." for t in margin_notes(design)]}  # beside the verdict: building it
     verified = ("Verified by dense simulation for the part exactly as drawn only." if knives else
                 "Verified by dense simulation.")
     lo, hi = design.leaving
