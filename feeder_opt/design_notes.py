@@ -35,7 +35,8 @@ from .analysis import _knife_edges, part_notes
 from .constants import tol
 from .mechanics.push import nominal_push_function, side_name
 
-__all__ = ["design_notes", "knife_edge_notes", "tolerance_notes", "margin_notes", "depends_on_knife_edge"]
+__all__ = ["design_notes", "knife_edge_notes", "tolerance_notes", "margin_notes", "margin_as_set", "TIGHT_ADVICE",
+           "depends_on_knife_edge"]
 
 
 def _affected_edges(pf, hull_edge: int, eta: float) -> set[int]:
@@ -152,14 +153,49 @@ def design_notes(design) -> list[str]:
             + continuous_notes(design))
 
 
+def margin_as_set(design) -> tuple[float, int, float] | None:
+    """How far the fences of an untuned design may be off as set: ``(all at once, tightest fence, its own)``.
+
+    The margin is :func:`~feeder_opt.robust_polytope.design_margins` (no
+    friction or centre-of-mass uncertainty, no range bound). None for an
+    infeasible design, a tuned one (``--robust`` and ``--continuous`` report
+    their margin themselves), one whose angles break their own class (an
+    uncertified design) and one whose stable edges can flip.
+
+    Parameters
+    ----------
+    design : FeederDesign
+        Any design.
+
+    Returns
+    -------
+    tuple or None
+        ``(t, j, t_j)``: every fence may be off by ``t`` degrees at once, fence
+        ``j`` (0-based, the tightest) alone by ``t_j``.
+    """
+    if not design.feasible or not design.certified or any(f.margin_deg is not None for f in design.fences):
+        return None
+    from .robust_polytope import class_polytope, design_margins
+
+    if class_polytope(design).not_robust:
+        return None
+    t, per = design_margins(design)
+    if t < 0.0:
+        return None
+    j = int(np.argmin(per))
+    return t, j, per[j]
+
+
+TIGHT_ADVICE = "--robust tunes the angles inside their class, --min-margin DEG asks for a margin, with more fences where it must"
+
+
 def margin_notes(design) -> list[str]:
     """For a design whose angles were not tuned: one sentence when its fences leave little margin.
 
-    The margin is :func:`~feeder_opt.robust_polytope.design_margins` (how far
-    every fence may be off at once, no friction or centre-of-mass uncertainty);
-    "little" is below ``tol.tight_margin_deg``. A tuned design (``--robust``)
-    reports its margin itself, and one whose angles break their own class (an
-    uncertified design) or whose stable edges can flip gets no such note.
+    "Little" is below ``tol.tight_margin_deg`` (:func:`margin_as_set`). Grid
+    angles often sit near the edge of their class, so most multi-fence grid
+    designs of irregular parts get this note; the CLI prints the margin of every
+    untuned design in its ``margin:`` line instead.
 
     Parameters
     ----------
@@ -171,19 +207,12 @@ def margin_notes(design) -> list[str]:
     list of str
         One sentence naming the margin and the tightest fence, or none.
     """
-    if not design.feasible or not design.certified or any(f.margin_deg is not None for f in design.fences):
+    m = margin_as_set(design)
+    if m is None or m[0] >= tol.tight_margin_deg:
         return []
-    from .robust_polytope import class_polytope, design_margins
-
-    if class_polytope(design).not_robust:
-        return []
-    t, per = design_margins(design)
-    if not 0.0 <= t < tol.tight_margin_deg:
-        return []
-    j = int(np.argmin(per))
+    t, j, tj = m
     return [f"the angles leave little margin: the design holds while every fence is within {t:.2f} degrees of "
-            f"its angle (fence {j + 1} alone: {per[j]:.2f}); --robust tunes the angles inside their class, "
-            f"--min-margin DEG asks for a margin, with more fences where it must"]
+            f"its angle (fence {j + 1} alone: {tj:.2f}); {TIGHT_ADVICE}"]
 
 
 def continuous_notes(design) -> list[str]:

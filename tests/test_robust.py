@@ -803,10 +803,13 @@ def test_the_margin_note_reaches_the_cli_the_json_and_the_report(tmp_path):
     out, rep = tmp_path / "d.json", tmp_path / "r.html"
     res = CliRunner().invoke(main, ["design", str(models / "pentagon.json"), "--exit", "belt", "--json", str(out)])
     assert res.exit_code == 0, res.output
-    assert "note: the angles leave little margin: the design holds while every fence is within 0.05 degrees" in res.output
+    assert ("margin: every fence may be off by 0.05 deg at once as set (fence 2 alone: 0.05); little: --robust"
+            in res.output)  # the CLI's own line; the note is for the JSON, the batch and the report
+    rect = CliRunner().invoke(main, ["design", str(models / "rectangle-2x1.json"), "--exit", "belt"])
+    assert "margin: every fence may be off by 10.13 deg at once as set (fence 2 alone: 10.13)\n" in rect.output
     notes = __import__("json").loads(out.read_text())["notes"]
     assert any("within 0.05 degrees" in n for n in notes)
     assert CliRunner().invoke(main, ["report", str(out), "--out", str(rep)]).exit_code == 0
     assert "within 0.05 degrees" in rep.read_text(encoding="utf-8")
     robust = CliRunner().invoke(main, ["design", str(models / "pentagon.json"), "--exit", "belt", "--robust"])
-    assert "leave little margin" not in robust.output  # --robust prints the grid design's margin itself
+    assert "as set" not in robust.output  # --robust prints the grid design's margin itself
