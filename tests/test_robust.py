@@ -811,5 +811,9 @@ def test_the_margin_note_reaches_the_cli_the_json_and_the_report(tmp_path):
     assert any("within 0.05 degrees" in n for n in notes)
     assert CliRunner().invoke(main, ["report", str(out), "--out", str(rep)]).exit_code == 0
     assert "within 0.05 degrees" in rep.read_text(encoding="utf-8")
+    plain, plain_rep = tmp_path / "rect.json", tmp_path / "rect.html"
+    assert CliRunner().invoke(main, ["design", str(models / "rectangle-2x1.json"), "--json", str(plain)]).exit_code == 0
+    assert CliRunner().invoke(main, ["report", str(plain), "--out", str(plain_rep)]).exit_code == 0
+    assert "As set, every fence may be off by 3.37° at once (fence 1 alone: 6.74°)." in plain_rep.read_text("utf-8")
     robust = CliRunner().invoke(main, ["design", str(models / "pentagon.json"), "--exit", "belt", "--robust"])
     assert "as set" not in robust.output  # --robust prints the grid design's margin itself

@@ -22,7 +22,7 @@ import re
 from ..constants import tol
 from ..geometry.angles import wrap360
 from ..analysis import part_notes
-from ..design_notes import continuous_notes, knife_edge_notes, margin_notes, tolerance_notes
+from ..design_notes import continuous_notes, knife_edge_notes, margin_as_set, margin_notes, tolerance_notes
 from ..mechanics.exits import EXIT_NAMES
 from ..mechanics.push import friction_angle, push_function
 from ..search.design import other_exit_results
@@ -185,6 +185,18 @@ def _robust_info(robust) -> dict | None:
     }
 
 
+def _margin_lines(design) -> list[str]:
+    """The tight-angles note, or else the margin as set of an untuned design (as the CLI's ``margin:`` line)."""
+    tight = margin_notes(design)
+    if tight:
+        return [t[0].upper() + t[1:] + "." for t in tight]
+    m = margin_as_set(design)
+    if m is None:
+        return []
+    t, j, tj = m
+    return [f"As set, every fence may be off by {t:.2f}° at once (fence {j + 1} alone: {tj:.2f}°)."]
+
+
 def _verdict(design, robust=None) -> dict:
     """The summary box: ``kind`` is ``verified`` (buildable), ``idealised`` (the ``fence`` model), ``not_robust`` or ``none``."""
     if not design.feasible:
@@ -199,7 +211,7 @@ def _verdict(design, robust=None) -> dict:
                           f"Robust search: {robust.message}.", "warn": False, "knife_edges": [], "tight": []}
     knives = knife_edge_notes(design)  # no plain green "Verified" for a design leaning on a knife edge
     marks = {"warn": bool(knives), "knife_edges": [k[0].upper() + k[1:] + "." for k in knives],
-             "tight": [t[0].upper() + t[1:] + "." for t in margin_notes(design)]}  # beside the verdict: building it
+             "tight": _margin_lines(design)}  # beside the verdict: how exactly the fences must be set
     verified = ("Verified by dense simulation for the part exactly as drawn only." if knives else
                 "Verified by dense simulation.")
     lo, hi = design.leaving
