@@ -40,6 +40,7 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from itertools import pairwise
 
 import numpy as np
 
@@ -294,7 +295,7 @@ def symbolic_product(maps, *, tolerance: float = tol.angle_deg) -> SymbolicProdu
     """
     maps = _check_maps(maps)
     codes = tuple(frozenset([j]) for j in range(maps[0].n_bands))
-    for prev, nxt in zip(maps, maps[1:], strict=False):
+    for prev, nxt in pairwise(maps):
         step = code_sets(nxt, prev, tolerance=tolerance)
         codes = tuple(frozenset().union(*(codes[k] for k in c)) for c in step)
     return SymbolicProduct(maps, codes)

@@ -43,6 +43,7 @@ from feeder_opt.geometry.polygon import make_part
 from feeder_opt.io import read_part
 from feeder_opt.mechanics.exits import EXIT_MODELS, clean_exit, exit_orientations
 from feeder_opt.mechanics.push import push_function
+import itertools
 
 MODELS = sorted((Path(__file__).resolve().parents[1] / "models").glob("*.json"))
 PARTS = {p.stem: read_part(p) for p in MODELS}
@@ -334,7 +335,7 @@ def test_code_set_product_equals_set_composition(angles, aspect, skew, gammas, m
     codes = symbolic_product(maps).codes
     for k in range(maps[0].n_bands):  # push the edge set {k} forward, fence by fence
         reach = {k}
-        for prev, nxt in zip(maps, maps[1:]):
+        for prev, nxt in itertools.pairwise(maps):
             reach = {j for j in range(nxt.n_bands) if any(_meets(nxt.kernels[j], prev.bands[i]) for i in reach)}
         assert reach == {j for j, c in enumerate(codes) if k in c}
     assert symbolic_product(maps[:2]).codes == code_sets(maps[1], maps[0])

@@ -25,6 +25,7 @@ from helpers.strategies import star_polygons
 from feeder_opt.cli import main
 
 from helpers.continuous import BUNDLED, _check
+import itertools
 
 
 @pytest.mark.parametrize("path", BUNDLED, ids=lambda p: p.stem)
@@ -57,7 +58,7 @@ def test_images_are_constant_between_critical_magnitudes(part, mu, sigma):
         return
     crit = critical_magnitudes(part, mu, sigma)
     ends = np.concatenate([[0.5], crit, [89.5]])
-    for a, b in zip(ends[:-1], ends[1:]):
+    for a, b in itertools.pairwise(ends):
         if b - a < 1e-6:
             continue
         xs = np.linspace(a, b, 41)[1:-1]

@@ -11,6 +11,7 @@ from helpers import MODELS, QUADRILATERAL, RECTANGLE, TRIANGLE
 from feeder_opt import make_part, push_function, read_part
 from feeder_opt.geometry.angles import wrap180
 from feeder_opt.mechanics.fence_length import FenceLength, fence_length, peshkin_push, push_distance_from
+import itertools
 
 SIM_REL = 1e-5  # the midpoint rule's own error (tiny: its end cell is allowed for separately)
 
@@ -119,7 +120,7 @@ def test_diverges_as_margin_goes_to_zero(vertices):
     p = make_part(vertices)
     margins = [1.0, 0.1, 0.01, 1e-3, 1e-5, 1e-7]
     d = [fence_length(p, 40.0, 0.3, margin_deg=m).push_distance for m in margins]
-    assert all(b > a for a, b in zip(d, d[1:]))
+    assert all(b > a for a, b in itertools.pairwise(d))
     # each factor 10 closer adds about (a^2/rho) ln 10 >= a ln 10
     a = p.geometry.radius
     assert d[-1] - d[-2] >= 2 * a * math.log(10) * 0.99

@@ -35,6 +35,7 @@ from feeder_opt.search.verify import classes_of
 
 from helpers.bruteforce import BruteForce, brute_force_shortest, grid_magnitudes
 from helpers.strategies import star_polygons
+import itertools
 
 MODELS = sorted((Path(__file__).resolve().parent.parent / "models").glob("*.json"))
 EXITS = ("band", "belt", "fence")
@@ -179,7 +180,7 @@ def symmetric_polygons(draw):
     k = draw(st.integers(1, 3))
     period = 360.0 / s
     base = sorted(draw(st.lists(st.floats(0, period, exclude_max=True), min_size=k, max_size=k, unique=True)))
-    assume(all(b - a > 1.0 for a, b in zip(base, base[1:])) and base[0] + period - base[-1] > 1.0)
+    assume(all(b - a > 1.0 for a, b in itertools.pairwise(base)) and base[0] + period - base[-1] > 1.0)
     radii = draw(st.lists(st.floats(0.3, 1.0), min_size=k, max_size=k))
     pts = [(r * math.cos(math.radians(a + i * period)), r * math.sin(math.radians(a + i * period)))
            for i in range(s) for a, r in zip(base, radii)]

@@ -27,6 +27,7 @@ from feeder_opt.simulate.scene import build_scene, scene_xml
 from feeder_opt.simulate.trial import Simulator, TrialSpec
 
 from helpers import MODELS, modules_loaded_by
+import itertools
 
 mujoco = pytest.importorskip("mujoco")
 
@@ -147,7 +148,7 @@ def test_a_curved_tail_turns_to_one_degree_short_of_the_belt_then_runs_straight(
     headings = [_heading(s) for s in (fence, *tail)]
     assert headings[0] == pytest.approx(-abs(gamma) if gamma > 0 else abs(gamma) - 180.0)
     # a left fence heads down-right and turns clockwise to -89, a right one counter-clockwise to -91
-    steps = [((h1 - h0 + 180.0) % 360.0) - 180.0 for h0, h1 in zip(headings, headings[1:])]
+    steps = [((h1 - h0 + 180.0) % 360.0) - 180.0 for h0, h1 in itertools.pairwise(headings)]
     assert all(-sigma * d >= 0 for d in steps)
     assert headings[-1] == pytest.approx(-90.0 + sigma * 1.0, abs=1e-9)  # the guide: one degree short
     assert headings[-2] == pytest.approx(headings[-1], abs=abs(steps[1]))  # the arc ends tangent to it

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import click
 
 from . import report_errors
@@ -42,7 +44,7 @@ def parse_fences(ctx, param, value):
                                  ctx=ctx, param=param) from None
     if not all(0 < abs(g) < 90 for g in gammas):
         raise click.BadParameter(f"'{value}': every fence angle must satisfy 0 < |gamma| < 90", ctx=ctx, param=param)
-    if any((a > 0) == (b > 0) for a, b in zip(gammas, gammas[1:], strict=False)):
+    if any((a > 0) == (b > 0) for a, b in pairwise(gammas)):
         raise click.BadParameter(f"'{value}': fence sides must alternate (+, -, + ...)", ctx=ctx, param=param)
     return gammas
 

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import os
 import time
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
@@ -378,7 +379,7 @@ def _fill(S, arrays, n: int, levels, goal: int, expanded: int) -> None:
     S.w = arrays["w"][:n].tolist()
     S.mask = [0] * n
     depth = np.zeros(n, dtype=np.int64)
-    for d, (a, b) in enumerate(zip(levels, levels[1:], strict=False), start=1):
+    for d, (a, b) in enumerate(pairwise(levels), start=1):
         depth[a:b] = d
     S.depth = depth.tolist()
     S.parents = [[p] if p >= 0 else [] for p in arrays["par"][:n].tolist()]

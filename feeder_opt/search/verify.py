@@ -8,6 +8,8 @@ is what every printed design must pass.
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import numpy as np
 
 from ..constants import tol
@@ -45,7 +47,7 @@ def classes_of(pf, edges) -> set[int]:
 def _check_sequence(fences, mu: float) -> None:
     from ..mechanics.push import jams
 
-    for a, b in zip(fences, fences[1:], strict=False):
+    for a, b in pairwise(fences):
         if (a > 0) == (b > 0):
             raise InvalidArgumentError(f"fence sides must alternate, got {a:g} then {b:g}")
     for g in fences:
@@ -83,7 +85,7 @@ def edge_sets(part: Part, mu: float, exit: str, fences, *, assume_clean: bool = 
     pfs = _pfs(part, mu)
     current = list(range(pfs[1 if fences[0] > 0 else -1].n_stable))
     out = [current]
-    for g, g_next in zip(fences, fences[1:], strict=False):
+    for g, g_next in pairwise(fences):
         current = edge_set_step(part, pfs, exit, g, g_next, current, assume_clean=assume_clean)
         out.append(current)
     return out
@@ -203,7 +205,7 @@ def verify_design(part: Part, mu: float, exit: str, fences, *, n_samples: int = 
     nu = _sample_arc(pf, pf.bp[0], pf.bp[0] + 360.0, n_samples)
     lo, hi = pf.index(nu)
     current = _edges_hit(lo, hi, pf.n_stable)
-    for g, g_next in zip(fences, fences[1:], strict=False):
+    for g, g_next in pairwise(fences):
         pf_next = pfs[1 if g_next > 0 else -1]
         if pf_next.tumbles:
             raise VerificationError(f"{part.label}: the part tumbles on fence {g_next:g}")

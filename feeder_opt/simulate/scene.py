@@ -54,6 +54,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 
@@ -137,7 +138,7 @@ def _pieces(fg, exit: str) -> list:
     side = 1 if fg.gamma > 0 else -1
     pieces = [Segment(fg.index - 1, fg.wall_end, fg.free_end, side)]
     if exit == "belt":
-        pieces += [Segment(fg.index - 1, p, q, side, True) for p, q in zip(fg.tail, fg.tail[1:], strict=False)]
+        pieces += [Segment(fg.index - 1, p, q, side, True) for p, q in pairwise(fg.tail)]
     return pieces
 
 

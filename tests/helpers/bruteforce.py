@@ -54,6 +54,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from feeder_opt.mechanics.push import push_function
+import itertools
 
 __all__ = ["BruteForce", "BruteResult", "brute_force_shortest", "grid_magnitudes"]
 
@@ -231,7 +232,7 @@ class BruteForce:
         fences = [float(g) for g in fences]
         cur = self.full(1 if fences[0] > 0 else -1)
         out = [cur]
-        for g, g2 in zip(fences, fences[1:]):
+        for g, g2 in itertools.pairwise(fences):
             if (g > 0) == (g2 > 0):
                 raise ValueError("fence sides must alternate")
             cur = self.image(cur, g, g2) if cur else 0

@@ -9,6 +9,7 @@ from hypothesis import strategies as st
 
 from feeder_opt.errors import InvalidPartError
 from feeder_opt.geometry.polygon import make_part
+import itertools
 
 
 @st.composite
@@ -17,7 +18,7 @@ def star_polygons(draw):
     n = draw(st.integers(3, 12))
     angles = sorted(draw(st.lists(st.floats(0, 360, exclude_max=True, allow_nan=False),
                                   min_size=n, max_size=n, unique=True)))
-    gaps = [b - a for a, b in zip(angles, angles[1:])] + [angles[0] + 360 - angles[-1]]
+    gaps = [b - a for a, b in itertools.pairwise(angles)] + [angles[0] + 360 - angles[-1]]
     assume(min(gaps) > 0.5)
     if draw(st.booleans()):
         ratio = draw(st.floats(0.3, 1.0))
