@@ -179,7 +179,7 @@ def test_hard_limit_stops_a_part_outside_the_search(monkeypatch):
     monkeypatch.setattr(batch_jobs, "HARD_LIMIT_GRACE", 0.0)
     monkeypatch.setattr(batch_jobs, "read_part", lambda path, **kw: time.sleep(5))
     t0 = time.perf_counter()
-    job, settings = batch_jobs._Job(0, "slow.json", "band"), batch_jobs._Settings(FeederModel(time_limit=0.05))
+    job, settings = batch_jobs.BatchJob(0, "slow.json", "band"), batch_jobs.BatchSettings(FeederModel(time_limit=0.05))
     record = batch_jobs._design_job(job, settings)
     assert time.perf_counter() - t0 < 2
     assert record["status"] == "error" and record["error"] == "slow.json: stopped at the hard time limit (0.1 s)"
@@ -538,8 +538,8 @@ def test_a_report_that_fails_keeps_the_design_in_an_error_record(monkeypatch, tm
         raise RuntimeError("no ink")
 
     monkeypatch.setattr(report, "write_report", broken)
-    job = batch_jobs._Job(0, str(MODELS / "rectangle-2x1.json"), "band", "rect-band.html")
-    record = batch_jobs._design_job(job, batch_jobs._Settings(FeederModel(), reports=str(tmp_path)))
+    job = batch_jobs.BatchJob(0, str(MODELS / "rectangle-2x1.json"), "band", "rect-band.html")
+    record = batch_jobs._design_job(job, batch_jobs.BatchSettings(FeederModel(), reports=str(tmp_path)))
     assert record["status"] == "error" and record["n_fences"] == 2 and len(record["fences"]) == 2
     assert record["error"].endswith("rectangle-2x1.json: report not written: internal error (RuntimeError: no ink)")
     assert "report" not in record and list(tmp_path.iterdir()) == []
@@ -592,12 +592,12 @@ def test_index_links_open_the_reports_in_headless_chromium(tmp_path):
 
 def test_robust_workers_preload_the_solver_the_tuning_uses():
     """A margin needs only HiGHS (no cvxpy import per worker); the QP preferences need cvxpy."""
-    from feeder_opt.batch.jobs import _Settings
+    from feeder_opt.batch.jobs import BatchSettings
     from feeder_opt.batch.pool import _solver
     from feeder_opt.robust import Uncertainty
     from feeder_opt.search import FeederModel
 
     model = FeederModel()
-    assert _solver(_Settings(model, False, None, 50)) is None
-    assert _solver(_Settings(model, True, None, 50)) == "highspy"
-    assert _solver(_Settings(model, True, Uncertainty(preference="near"), 50)) == "cvxpy"
+    assert _solver(BatchSettings(model, False, None, 50)) is None
+    assert _solver(BatchSettings(model, True, None, 50)) == "highspy"
+    assert _solver(BatchSettings(model, True, Uncertainty(preference="near"), 50)) == "cvxpy"

@@ -25,7 +25,7 @@ from helpers import MODELS, RECTANGLE
 from feeder_opt import make_part
 from feeder_opt.batch import dask_pool, design_many, run_batch
 from feeder_opt.batch.pool import make_jobs
-from feeder_opt.batch.jobs import _Settings
+from feeder_opt.batch.jobs import BatchSettings
 from feeder_opt.cli import main
 from feeder_opt.errors import ClusterError
 from feeder_opt.geometry.polygon import Part
@@ -263,7 +263,7 @@ def test_design_many_on_a_cluster_takes_parts_and_files(pair):
 
 def test_the_window_bounds_the_futures_in_flight(pair):
     _, client, _ = pair
-    settings = _Settings(FeederModel())
+    settings = BatchSettings(FeederModel())
     jobs = make_jobs([str(MODELS / f"{n}.json") for n in ("square", "triangle", "pentagon", "gear", "t-part")],
                      ("band", "belt", "fence"), False)
     consumed = []

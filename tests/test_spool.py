@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 
 from feeder_opt.batch import BatchRun, find_part_files, run_batch, summary_lines
 from feeder_opt.batch.alarm import thread_alarm
-from feeder_opt.batch.jobs import _Job, _Settings
+from feeder_opt.batch.jobs import BatchJob, BatchSettings
 from feeder_opt.batch.output import _Entry, _Output
 from feeder_opt.batch.pool import _execute, walk_part_files
 from feeder_opt.batch.spool import Spool
@@ -136,7 +136,7 @@ def test_the_spool_is_removed_with_the_run_and_on_errors(tmp_path, monkeypatch):
 
 
 def test_the_local_pool_takes_jobs_as_it_needs_them():
-    jobs = [_Job(i, str(MODELS / f"{n}.json"), "band") for i, n in enumerate(["square", "triangle", "pentagon",
+    jobs = [BatchJob(i, str(MODELS / f"{n}.json"), "band") for i, n in enumerate(["square", "triangle", "pentagon",
                                                                              "gear", "t-part", "square"])]
     consumed, seen = [], []
 
@@ -145,7 +145,7 @@ def test_the_local_pool_takes_jobs_as_it_needs_them():
             consumed.append(job)
             yield job
 
-    for res in _execute(lazily(), _Settings(FeederModel()), 1):
+    for res in _execute(lazily(), BatchSettings(FeederModel()), 1):
         seen.append(res.index)
         assert len(consumed) - len(seen) <= 2  # twice the workers in flight, no list of every job
     assert sorted(seen) == list(range(6))

@@ -42,7 +42,7 @@ from .. import __version__
 from ..errors import ClusterError, FeederError, InvalidArgumentError
 from ..io.jsonout import write_text_atomic
 from . import jobs as _jobs
-from .jobs import BatchResult, _Job, _Settings, _design_job, _error_record, _result
+from .jobs import BatchResult, BatchJob, BatchSettings, _design_job, _error_record, _result
 
 __all__ = ["LOCAL", "check_scheduler", "cluster_threads", "dask_client", "execute_on"]
 
@@ -208,16 +208,16 @@ def _check_workers(client) -> None:
                            f"this client {__version__}; install the same version everywhere")
 
 
-def execute_on(client, jobs, settings: _Settings, *, window: int | None = None):
+def execute_on(client, jobs, settings: BatchSettings, *, window: int | None = None):
     """Run ``jobs`` on the cluster of ``client``; a generator of :class:`BatchResult` as they complete.
 
     Parameters
     ----------
     client : distributed.Client
         Connected to a scheduler with (eventually) workers that run this feeder-opt.
-    jobs : iterable of _Job
+    jobs : iterable of BatchJob
         Consumed lazily, ``window`` at a time.
-    settings : _Settings
+    settings : BatchSettings
         As for the local pool; ``settings.reports`` is a folder on this machine.
     window : int, optional
         Futures in flight at most (default: twice the cluster's threads, at least 4).
@@ -239,7 +239,7 @@ def execute_on(client, jobs, settings: _Settings, *, window: int | None = None):
     return _stream(client, iter(jobs), settings, window)
 
 
-def _stream(client, jobs, settings: _Settings, window: int):
+def _stream(client, jobs, settings: BatchSettings, window: int):
     from distributed import as_completed
 
     remote, token = dataclasses.replace(settings, reports=None), uuid.uuid4().hex[:12]
@@ -267,7 +267,7 @@ def _stream(client, jobs, settings: _Settings, window: int):
             client.cancel([f for f, _ in running.values()])
 
 
-def _on_client(job: _Job, settings: _Settings) -> tuple[_Job, BatchResult | None]:
+def _on_client(job: BatchJob, settings: BatchSettings) -> tuple[BatchJob, BatchResult | None]:
     """Read a job's part file here: the job with the part as data, or the file's error record."""
     if not isinstance(job.item, str):
         return job, None
@@ -278,7 +278,7 @@ def _on_client(job: _Job, settings: _Settings) -> tuple[_Job, BatchResult | None
     return dataclasses.replace(job, item=part), None
 
 
-def _remote_job(job: _Job, settings: _Settings, report: bool) -> tuple[dict, str | None]:
+def _remote_job(job: BatchJob, settings: BatchSettings, report: bool) -> tuple[dict, str | None]:
     """On a worker: the job's record, and its report's HTML (rendered into a temporary folder)."""
     if not report or job.report is None:
         return _design_job(job, settings, hard_limit=True), None
@@ -290,7 +290,7 @@ def _remote_job(job: _Job, settings: _Settings, report: bool) -> tuple[dict, str
             return record, fh.read()
 
 
-def _collected(client, fut, job: _Job, settings: _Settings) -> BatchResult:
+def _collected(client, fut, job: BatchJob, settings: BatchSettings) -> BatchResult:
     """The result of a finished future: its record (report written here), or an error record."""
     from distributed import KilledWorker
 
@@ -318,7 +318,7 @@ def _collected(client, fut, job: _Job, settings: _Settings) -> BatchResult:
     return _result(job, record)
 
 
-def _write_report_here(record: dict, html: str, folder: str, job: _Job) -> None:
+def _write_report_here(record: dict, html: str, folder: str, job: BatchJob) -> None:
     """Write a worker's report; a failure makes the record an error (as ``jobs._write_report`` does)."""
     assert job.report is not None  # jobs get a report name with --reports
     try:

@@ -24,7 +24,7 @@ from ..geometry.polygon import Part, check_symmetry_tol
 from ..io.parts import SUPPORTED_SUFFIXES
 from ..mechanics.exits import EXIT_MODELS
 from ..search.model import FeederModel
-from .jobs import _Job, _Settings
+from .jobs import BatchJob, BatchSettings
 
 if TYPE_CHECKING:
     from .spool import Spool
@@ -134,7 +134,7 @@ def _prepare(model, exits, workers, robust, uncertainty, cap, reports=None, symm
     symmetry_tol = check_symmetry_tol(symmetry_tol)  # before any worker starts, not once per part
     if reports is not None:
         reports = prepare_report_folder(reports)
-    settings = _Settings(model, bool(robust), uncertainty, cap, reports, symmetry_tol)
+    settings = BatchSettings(model, bool(robust), uncertainty, cap, reports, symmetry_tol)
     return settings, _exits(exits, model), workers or default_workers()
 
 
@@ -202,7 +202,7 @@ def report_names(items) -> list[str]:
     return out
 
 
-def make_jobs(items, exits, reports: bool) -> list[_Job]:
+def make_jobs(items, exits, reports: bool) -> list[BatchJob]:
     """One job per (item, exit model), in input order; with ``reports``, each names its report file.
 
     Parameters
@@ -217,11 +217,11 @@ def make_jobs(items, exits, reports: bool) -> list[_Job]:
 
     Returns
     -------
-    list of _Job
+    list of BatchJob
         ``len(items) * len(exits)`` jobs, item-major.
     """
     names = report_names(items) if reports else None
-    return [_Job(i, item, e, f"{names[i]}-{e}.html" if names else None)
+    return [BatchJob(i, item, e, f"{names[i]}-{e}.html" if names else None)
             for i, item in enumerate(items) for e in exits]
 
 
@@ -246,7 +246,7 @@ class SpooledJobs:
     def __len__(self) -> int:
         return self.n_files * len(self.exits)
 
-    def __iter__(self) -> Iterator[_Job]:
+    def __iter__(self) -> Iterator[BatchJob]:
         for i, path in enumerate(self.spool.files()):
             for exit in self.exits:
-                yield _Job(i, path, exit)
+                yield BatchJob(i, path, exit)

@@ -22,7 +22,7 @@ from ..search.model import FeederModel
 if TYPE_CHECKING:
     from ..robust import Uncertainty
 
-__all__ = ["BatchResult", "CSV_COLUMNS", "HARD_LIMIT_FACTOR", "HARD_LIMIT_GRACE", "STATUSES"]
+__all__ = ["BatchJob", "BatchSettings", "BatchResult", "CSV_COLUMNS", "HARD_LIMIT_FACTOR", "HARD_LIMIT_GRACE", "STATUSES"]
 
 STATUSES = ("ok", "infeasible", "error")
 CSV_COLUMNS = ("source", "name", "exit", "status", "n_fences", "angles_deg", "final_orientation_deg",
@@ -35,7 +35,9 @@ _IN_WORKER = False
 
 # ----------------------------------------------------------------------------- jobs and results
 @dataclass(frozen=True)
-class _Settings:
+class BatchSettings:
+    """What every job of a batch shares: the model, the robust tuning, the report folder, the readers' options."""
+
     model: FeederModel
     robust: bool = False
     uncertainty: Uncertainty | None = None
@@ -46,18 +48,34 @@ class _Settings:
 
 
 @dataclass(frozen=True)
-class _Job:
+class BatchJob:
+    """One (part, exit model) of a batch: sent to a worker with the batch's :class:`BatchSettings`."""
+
     index: int  # position of the part in the input
     item: str | Part  # a path or a Part
     exit: str
-    report: str | None = None  # its report's file name inside _Settings.reports
+    report: str | None = None  # its report's file name inside BatchSettings.reports
 
     @property
     def source(self) -> str | None:
+        """The part file's path (a part's own ``source``).
+
+        Returns
+        -------
+        str or None
+            The path, or None for a part made in code.
+        """
         return self.item.source if isinstance(self.item, Part) else self.item
 
     @property
     def label(self) -> str:
+        """What messages call the part: its file's path, or the part's label.
+
+        Returns
+        -------
+        str
+            The label.
+        """
         return self.item.label if isinstance(self.item, Part) else self.item
 
 
@@ -100,13 +118,13 @@ def _stem(label: str) -> str:
     return os.path.splitext(os.path.basename(label))[0]
 
 
-def _error_record(job: _Job, model: FeederModel, part, message: str) -> dict:
+def _error_record(job: BatchJob, model: FeederModel, part, message: str) -> dict:
     name = part.name if part is not None else _stem(job.label)
     return {"schema": DESIGN_SCHEMA, "part": {"name": name, "source": job.source}, "model": model.to_json(),
             "feasible": None, "n_fences": None, "fences": [], "final": None, "status": "error", "error": message}
 
 
-def _design_record(part: Part, model: FeederModel, settings: _Settings, job: _Job) -> dict:
+def _design_record(part: Part, model: FeederModel, settings: BatchSettings, job: BatchJob) -> dict:
     """What ``feeder-opt design`` gives (:func:`~feeder_opt.design_one.design_part`), as a record (and its report)."""
     run = design_part(part, model, robust=settings.robust, uncertainty=settings.uncertainty, cap=settings.cap,
                       longer=False)
@@ -118,7 +136,7 @@ def _design_record(part: Part, model: FeederModel, settings: _Settings, job: _Jo
     return record
 
 
-def _write_report(record: dict, design, robust, folder: str, job: _Job) -> None:
+def _write_report(record: dict, design, robust, folder: str, job: BatchJob) -> None:
     """Write the job's HTML report; a failure makes the record an error but keeps its design."""
     from ..report import write_report  # matplotlib and jinja2 only in batches that ask for reports
 
@@ -174,7 +192,7 @@ def _hard_limit(limit: float | None, armed: bool | None = None):
         signal.signal(signal.SIGALRM, previous)
 
 
-def _design_job(job: _Job, settings: _Settings, hard_limit: bool | None = None) -> dict:
+def _design_job(job: BatchJob, settings: BatchSettings, hard_limit: bool | None = None) -> dict:
     """Run in a worker: one part under one exit model, always a record (``hard_limit``: see :func:`_hard_limit`)."""
     t0 = time.perf_counter()
     model = settings.model.replace(exit=job.exit)
@@ -197,7 +215,7 @@ def _design_job(job: _Job, settings: _Settings, hard_limit: bool | None = None) 
     return record
 
 
-def _result(job: _Job, record: dict) -> BatchResult:
+def _result(job: BatchJob, record: dict) -> BatchResult:
     return BatchResult(index=job.index, source=job.source, name=record["part"]["name"], exit=job.exit,
                        status=record["status"], error=record.get("error"), seconds=record.get("seconds", 0.0),
                        record=record)

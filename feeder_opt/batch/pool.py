@@ -32,8 +32,8 @@ from .inputs import (
 from .inputs import _exits, _path_key, _safe_name  # noqa: F401 -- importable from here, as before the split
 from .jobs import (
     BatchResult,
-    _Job,
-    _Settings,
+    BatchJob,
+    BatchSettings,
     _design_job,
     _error_record,
     _result,
@@ -54,7 +54,7 @@ def _init_worker(solver: str | None, batch_pid: int | None = None) -> None:
             importlib.import_module(solver)
 
 
-def _solver(settings: _Settings) -> str | None:
+def _solver(settings: BatchSettings) -> str | None:
     """The package robust tuning will import (None without ``robust``): cvxpy only for the QPs."""
     if not settings.robust:
         return None
@@ -71,7 +71,7 @@ def _context():
     return multiprocessing.get_context()
 
 
-def _new_pool(workers: int, settings: _Settings) -> ProcessPoolExecutor:
+def _new_pool(workers: int, settings: BatchSettings) -> ProcessPoolExecutor:
     return ProcessPoolExecutor(max_workers=workers, mp_context=_context(), initializer=_init_worker,
                                initargs=(_solver(settings), os.getpid()))
 
@@ -89,7 +89,7 @@ def _close_pool(pool, *, kill: bool) -> None:
         p.join(2)
 
 
-def _outcome(fut, job: _Job, settings: _Settings):
+def _outcome(fut, job: BatchJob, settings: BatchSettings):
     """A result, or None when the pool broke under the job."""
     exc = fut.exception()
     if isinstance(exc, BrokenProcessPool):
@@ -100,7 +100,7 @@ def _outcome(fut, job: _Job, settings: _Settings):
     return _result(job, fut.result())
 
 
-def _collect(running: dict, settings: _Settings, lost: list):
+def _collect(running: dict, settings: BatchSettings, lost: list):
     """Yield the results of the finished jobs in ``running`` (removing them); broken ones go to ``lost``."""
     for fut in [f for f in running if f.done()]:
         job = running.pop(fut)
@@ -111,7 +111,7 @@ def _collect(running: dict, settings: _Settings, lost: list):
             yield res
 
 
-def _run_pool(queue: deque | _LazyQueue, settings: _Settings, workers: int, lost: list):
+def _run_pool(queue: deque | _LazyQueue, settings: BatchSettings, workers: int, lost: list):
     """Run jobs from ``queue`` until it is empty or the pool breaks (its jobs then go to ``lost``)."""
     running: dict = {}
     pool, clean = _new_pool(workers, settings), False
@@ -144,7 +144,7 @@ def _death(procs) -> str:
     return f" (exit code {codes[0]})" if codes else ""
 
 
-def _run_alone(job: _Job, settings: _Settings) -> BatchResult:
+def _run_alone(job: BatchJob, settings: BatchSettings) -> BatchResult:
     pool, clean = _new_pool(1, settings), False
     try:
         fut = pool.submit(_design_job, job, settings)
@@ -177,7 +177,7 @@ class _LazyQueue:
         return self._head.popleft()
 
 
-def _execute(jobs, settings: _Settings, workers: int):
+def _execute(jobs, settings: BatchSettings, workers: int):
     queue = _LazyQueue(jobs)
     while queue:
         lost: list = []
@@ -246,7 +246,7 @@ def design_many(paths_or_parts, model: FeederModel | None = None, *, exits=None,
     return _run_jobs(jobs, settings, max(1, min(workers, len(jobs))), client)
 
 
-def _run_jobs(jobs, settings: _Settings, workers: int, client=None):
+def _run_jobs(jobs, settings: BatchSettings, workers: int, client=None):
     """The results of ``jobs``: from the local pool, or from the Dask cluster of ``client``."""
     if client is None:
         return _execute(jobs, settings, workers)
