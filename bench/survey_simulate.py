@@ -17,11 +17,11 @@ say so. This is a survey, not a speed benchmark (see ``bench_simulate.py``).
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
 from feeder_opt import FeederModel, read_part, shortest_feeder
+from feeder_opt.io.jsonout import write_json_atomic
 from feeder_opt.simulate import simulate_design, simulation_json
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
@@ -70,9 +70,7 @@ def main() -> None:
     names = [n for n in args.parts.split(",") if n] or sorted(p.stem for p in MODELS.glob("*.json"))
     rows = survey(names, [e for e in args.exits.split(",") if e], args.trials, args.seed, args.workers)
     if args.json is not None:
-        tmp = args.json.with_name(args.json.name + ".tmp")
-        tmp.write_text(json.dumps(rows, indent=1) + "\n", encoding="utf-8")
-        tmp.replace(args.json)  # nothing half-written
+        write_json_atomic(args.json, rows)  # nothing half-written
 
 
 if __name__ == "__main__":
