@@ -35,7 +35,7 @@ from .analysis import _knife_edges, part_notes
 from .constants import tol
 from .mechanics.push import nominal_push_function, side_name
 
-__all__ = ["design_notes", "knife_edge_notes", "tolerance_notes", "margin_notes", "margin_as_set", "TIGHT_ADVICE",
+__all__ = ["design_notes", "knife_edge_notes", "tolerance_notes", "margin_notes", "margin_as_set", "tight_margin_note", "TIGHT_ADVICE",
            "depends_on_knife_edge"]
 
 
@@ -177,9 +177,10 @@ def margin_as_set(design) -> tuple[float, int, float] | None:
         return None
     from .robust_polytope import class_polytope, design_margins
 
-    if class_polytope(design).not_robust:
+    P = class_polytope(design)
+    if P.not_robust:
         return None
-    t, per = design_margins(design)
+    t, per = design_margins(design, polytope=P)
     if t < 0.0:
         return None
     j = int(np.argmin(per))
@@ -189,13 +190,33 @@ def margin_as_set(design) -> tuple[float, int, float] | None:
 TIGHT_ADVICE = "--robust tunes the angles inside their class, --min-margin DEG asks for a margin, with more fences where it must"
 
 
+def tight_margin_note(m: tuple[float, int, float] | None) -> str | None:
+    """The sentence for a margin as set (:func:`margin_as_set`) below ``tol.tight_margin_deg``, else None.
+
+    Parameters
+    ----------
+    m : tuple or None
+        ``margin_as_set(design)``.
+
+    Returns
+    -------
+    str or None
+        The margin, the tightest fence and the way out, or None when there is nothing to say.
+    """
+    if m is None or m[0] >= tol.tight_margin_deg:
+        return None
+    t, j, tj = m
+    return (f"the angles leave little margin: the design holds while every fence is within {t:.2f} degrees of "
+            f"its angle (fence {j + 1} alone: {tj:.2f}); {TIGHT_ADVICE}")
+
+
 def margin_notes(design) -> list[str]:
     """For a design whose angles were not tuned: one sentence when its fences leave little margin.
 
-    "Little" is below ``tol.tight_margin_deg`` (:func:`margin_as_set`). Grid
-    angles often sit near the edge of their class, so most multi-fence grid
-    designs of irregular parts get this note; the CLI prints the margin of every
-    untuned design in its ``margin:`` line instead.
+    "Little" is below ``tol.tight_margin_deg`` (:func:`margin_as_set`,
+    :func:`tight_margin_note`). Grid angles often sit near the edge of their
+    class, so most multi-fence grid designs of irregular parts get this note; the
+    CLI prints the margin of every untuned design in its ``margin:`` line instead.
 
     Parameters
     ----------
@@ -207,12 +228,8 @@ def margin_notes(design) -> list[str]:
     list of str
         One sentence naming the margin and the tightest fence, or none.
     """
-    m = margin_as_set(design)
-    if m is None or m[0] >= tol.tight_margin_deg:
-        return []
-    t, j, tj = m
-    return [f"the angles leave little margin: the design holds while every fence is within {t:.2f} degrees of "
-            f"its angle (fence {j + 1} alone: {tj:.2f}); {TIGHT_ADVICE}"]
+    note = tight_margin_note(margin_as_set(design))
+    return [note] if note else []
 
 
 def continuous_notes(design) -> list[str]:

@@ -345,7 +345,8 @@ def _margins(P: ClassPolytope, x: np.ndarray):
     return t_all, per
 
 
-def design_margins(design: FeederDesign, unc: Uncertainty | None = None) -> tuple[float, list[float]]:
+def design_margins(design: FeederDesign, unc: Uncertainty | None = None, *,
+                   polytope: ClassPolytope | None = None) -> tuple[float, list[float]]:
     """How far the fences of ``design`` may be off at the angles it has: all at once, and each alone.
 
     No tuning (and no cvxpy): the slack of every row of :func:`class_polytope`
@@ -358,6 +359,8 @@ def design_margins(design: FeederDesign, unc: Uncertainty | None = None) -> tupl
         A feasible design.
     unc : Uncertainty, optional
         What the margin must hold under (default: none).
+    polytope : ClassPolytope, optional
+        ``class_polytope(design, unc)`` when the caller has it already.
 
     Returns
     -------
@@ -375,4 +378,5 @@ def design_margins(design: FeederDesign, unc: Uncertainty | None = None) -> tupl
     >>> round(t, 3), [round(p, 3) for p in per]
     (10.134, [20.0, 10.134])
     """
-    return _margins(class_polytope(design, unc), np.abs(np.asarray(design.angles, dtype=float)))
+    P = polytope if polytope is not None else class_polytope(design, unc)
+    return _margins(P, np.abs(np.asarray(design.angles, dtype=float)))

@@ -13,8 +13,7 @@ from rich.console import Console
 from rich.table import Table
 
 from ..analysis import part_notes
-from ..constants import tol
-from ..design_notes import TIGHT_ADVICE, knife_edge_notes, margin_as_set, tolerance_notes
+from ..design_notes import TIGHT_ADVICE, knife_edge_notes, margin_as_set, tight_margin_note, tolerance_notes
 from ..design_one import design_part
 from ..io.design_json import design_to_json
 from ..io.jsonout import write_json_atomic
@@ -106,7 +105,7 @@ def render_design(design, console: Console, robust=None, n_designs=None, capped=
         console.print(f"note: {note} (a shorter feeder may exist)")
     if robust is None and (m := margin_as_set(design)) is not None:  # --robust prints its own margins
         t, j, tj = m
-        tight = f"; little: {TIGHT_ADVICE}" if t < tol.tight_margin_deg else ""
+        tight = f"; little: {TIGHT_ADVICE}" if tight_margin_note(m) else ""
         console.print(f"margin: every fence may be off by {t:.2f} deg at once as set (fence {j + 1} alone: "
                       f"{tj:.2f}){tight}")
     for note in knife_edge_notes(design) + tolerance_notes(design):

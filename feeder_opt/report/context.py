@@ -22,7 +22,7 @@ import re
 from ..constants import tol
 from ..geometry.angles import wrap360
 from ..analysis import part_notes
-from ..design_notes import continuous_notes, knife_edge_notes, margin_as_set, margin_notes, tolerance_notes
+from ..design_notes import continuous_notes, knife_edge_notes, margin_as_set, tight_margin_note, tolerance_notes
 from ..mechanics.exits import EXIT_NAMES
 from ..mechanics.push import friction_angle, push_function
 from ..search.design import other_exit_results
@@ -187,10 +187,9 @@ def _robust_info(robust) -> dict | None:
 
 def _margin_lines(design) -> list[str]:
     """The tight-angles note, or else the margin as set of an untuned design (as the CLI's ``margin:`` line)."""
-    tight = margin_notes(design)
-    if tight:
-        return [t[0].upper() + t[1:] + "." for t in tight]
     m = margin_as_set(design)
+    if (note := tight_margin_note(m)) is not None:
+        return [note[0].upper() + note[1:] + "."]
     if m is None:
         return []
     t, j, tj = m
